@@ -27,7 +27,7 @@
 extern "C" {
 #endif
 
-#define CASCADE_ABI_VERSION 1
+#define CASCADE_ABI_VERSION 2
 
 /* Return codes. */
 #define CASCADE_OK 0
@@ -68,6 +68,8 @@ typedef struct cascade_params {
     float w_c_rad_s;   /* cut-off of the power filters, rad/s (paper: 100 pi) */
     float i_min_a;     /* minimum-current guard, A RMS */
     float phi_min;     /* floor of phi in the frequency law, in (0, 1] */
+    float k_psi;       /* optional phase-rate term: gain in [0, 1); 0 = off (paper's law) */
+    float w_psi_rad_s; /* phase-rate term: angle filter cut-off, rad/s (ignored when off) */
 } cascade_params;
 
 /* The law's whole state: save and restore it with get/set_state. */
@@ -79,6 +81,9 @@ typedef struct cascade_state {
     float i_a;            /* last valid current measurement, A RMS */
     float phi;            /* share in force */
     uint32_t flags;       /* CASCADE_FLAG_* of the last step's measurements */
+    float psi_f_rad;      /* phase-rate term: filtered power angle, rad (0 when off) */
+    float psi_err_rad;    /* phase-rate term: last angle error, rad (0 when off) */
+    uint32_t psi_valid;   /* phase-rate term: 1 when psi_f_rad holds an angle */
 } cascade_state;
 
 /* Outputs of a step. */

@@ -103,14 +103,27 @@ pub fn c_layout() -> String {
             s_base_va,
             w_c_rad_s,
             i_min_a,
-            phi_min
+            phi_min,
+            k_psi,
+            w_psi_rad_s
         ]
     );
     layout!(
         o,
         CascadeState,
         "cascade_state",
-        [theta_turns, theta_lo_turns, p_f_w, q_f_w, i_a, phi, flags]
+        [
+            theta_turns,
+            theta_lo_turns,
+            p_f_w,
+            q_f_w,
+            i_a,
+            phi,
+            flags,
+            psi_f_rad,
+            psi_err_rad,
+            psi_valid
+        ]
     );
     layout!(
         o,
@@ -235,8 +248,8 @@ fn layout() {
         std::fs::write(&p, &s).unwrap();
     }
     // The fixed-width structs have no padding: the same layout on every target.
-    assert_eq!(size_of::<CascadeParams>(), 44);
-    assert_eq!(size_of::<CascadeState>(), 28);
+    assert_eq!(size_of::<CascadeParams>(), 52);
+    assert_eq!(size_of::<CascadeState>(), 40);
     assert_eq!(size_of::<CascadeOut>(), 48);
 }
 
@@ -258,6 +271,8 @@ fn init_step_state_round_trip() {
         w_c_rad_s: 314.159_27,
         i_min_a: 0.1,
         phi_min: 1e-3,
+        k_psi: 0.0,
+        w_psi_rad_s: 0.0,
     };
     let mut c = CascadeCtrl {
         opaque: [0; CASCADE_CTRL_SIZE / 8],

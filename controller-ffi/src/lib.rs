@@ -18,13 +18,13 @@
 #![deny(clippy::undocumented_unsafe_blocks)]
 
 use controller::{
-    Curves, DgController, DgState, Flags, LawError, Measurement, Output, Params, Scheme,
+    Curves, DgController, DgState, Flags, LawError, Measurement, Output, Params, PhaseRate, Scheme,
 };
 use core::mem::{align_of, size_of};
 use core::ptr;
 
 /// Version of this ABI; bumped on any incompatible change of the header.
-pub const CASCADE_ABI_VERSION: u32 = 1;
+pub const CASCADE_ABI_VERSION: u32 = 2;
 
 pub const CASCADE_OK: i32 = 0;
 /// A required pointer is NULL.
@@ -80,6 +80,11 @@ pub struct CascadeParams {
     pub w_c_rad_s: f32,
     pub i_min_a: f32,
     pub phi_min: f32,
+    /// Phase-rate term (`controller::PhaseRate`): gain in `[0, 1)`; 0 = off (the paper's law),
+    /// and then `w_psi_rad_s` is ignored, so a zero-initialised struct means "off".
+    pub k_psi: f32,
+    /// Phase-rate term: corner of the angle filter, rad/s, > 0 when `k_psi > 0`.
+    pub w_psi_rad_s: f32,
 }
 
 /// `cascade_state`: the law's whole state (`controller::DgState<f32>`), plain data.
@@ -93,6 +98,11 @@ pub struct CascadeState {
     pub i_a: f32,
     pub phi: f32,
     pub flags: u32,
+    /// Phase-rate term: filtered power angle, rad, its last error, rad, and 1 when the
+    /// filter holds an angle (all zero without the term).
+    pub psi_f_rad: f32,
+    pub psi_err_rad: f32,
+    pub psi_valid: u32,
 }
 
 /// `cascade_out`: the outputs of a step (`controller::Output<f32>`).
@@ -162,6 +172,9 @@ impl From<DgState<f32>> for CascadeState {
             i_a: s.i_a,
             phi: s.phi,
             flags: s.flags,
+            psi_f_rad: s.psi_f_rad,
+            psi_err_rad: s.psi_err_rad,
+            psi_valid: s.psi_valid as u32,
         }
     }
 }
@@ -176,6 +189,9 @@ impl From<CascadeState> for DgState<f32> {
             i_a: s.i_a,
             phi: s.phi,
             flags: s.flags,
+            psi_f_rad: s.psi_f_rad,
+            psi_err_rad: s.psi_err_rad,
+            psi_valid: s.psi_valid != 0,
         }
     }
 }
@@ -297,6 +313,14 @@ pub unsafe extern "C" fn cascade_ctrl_init(
         i_min_a: p.i_min_a,
         phi_min: p.phi_min,
         scheme,
+        phase_rate: if p.k_psi == 0.0 {
+            PhaseRate::off()
+        } else {
+            PhaseRate {
+                k_psi: p.k_psi,
+                w_psi_rad_s: p.w_psi_rad_s,
+            }
+        },
     };
     let c = match DgController::new(params, dt_s, curves, 0.0) {
         Ok(c) => c,

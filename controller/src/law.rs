@@ -18,6 +18,53 @@ pub enum Scheme<R> {
     Proportional { phi: R },
 }
 
+/// The optional phase-rate term; [`PhaseRate::off`] (the default everywhere) is the paper's law.
+///
+/// ```text
+/// f_i += k_ψ · w_ψ/(2π) · wrap(ψ_i − ψ_i,f)       Hz, wrap to (−π, π]
+/// dψ_i,f/dt = w_ψ · wrap(ψ_i − ψ_i,f)             ψ_i = atan2(Q_i, P_i), rad
+/// ```
+///
+/// `ψ_i` is the angle of the DG's own complex power: the phase of its terminal voltage against
+/// the string current, which all DGs share. `w_ψ·wrap(ψ − ψ_f)` is a filtered `dψ_i/dt`, the
+/// slip of DG `i` against the current's frequency; feeding back the fraction `k_ψ` of it
+/// divides every phase-difference rate by `1 − k_ψ` (for modes slower than `w_ψ(1 − k_ψ)`)
+/// and leaves the common mode alone. The term is exactly zero in any steady state
+/// (`ψ = ψ_f`), so shares, frequency and phases at equilibrium are the paper's. It costs an
+/// `atan2` per step, and is skipped entirely when `k_psi = 0`. Below an apparent power of
+/// `1e-6·S_base` the angle is undefined: the term is zero and the filter restarts from the
+/// next valid angle. See the `stability` crate for its effect on the eigenvalues.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhaseRate<R> {
+    /// Gain `k_ψ`, dimensionless, in `[0, 1)`; `0` switches the term off.
+    pub k_psi: R,
+    /// Corner of the angle filter `w_ψ`, rad/s, `> 0` (default 10).
+    pub w_psi_rad_s: R,
+}
+
+impl<R: Real> PhaseRate<R> {
+    /// No phase-rate term: the paper's law (`k_psi = 0`, `w_psi_rad_s = 10`).
+    pub fn off() -> Self {
+        PhaseRate {
+            k_psi: R::ZERO,
+            w_psi_rad_s: R::from_f64(10.0),
+        }
+    }
+
+    pub fn is_on(&self) -> bool {
+        self.k_psi != R::ZERO
+    }
+}
+
+impl<R: Real> Default for PhaseRate<R> {
+    fn default() -> Self {
+        Self::off()
+    }
+}
+
+/// Apparent power below which the power angle is undefined, per unit of `S_base`.
+pub const PSI_MIN_POWER_PU: f64 = 1.0e-6;
+
 /// The parameters of one DG's law. Units are in the names.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params<R> {
@@ -39,6 +86,8 @@ pub struct Params<R> {
     /// Floor of `φ` in the frequency law's `h/φ`, dimensionless, in `(0, 1]`.
     pub phi_min: R,
     pub scheme: Scheme<R>,
+    /// The optional phase-rate term ([`PhaseRate::off`]: the paper's law).
+    pub phase_rate: PhaseRate<R>,
 }
 
 /// Why a law could not be made.
@@ -107,6 +156,14 @@ pub struct DgState<R> {
     pub phi: R,
     /// Measurement flags of the last step (see [`Flags`]).
     pub flags: u32,
+    /// Phase-rate term only (zero otherwise): the filtered power angle `ψ_f`, rad in
+    /// `(−π, π]`.
+    pub psi_f_rad: R,
+    /// Phase-rate term only: `wrap(ψ − ψ_f)` after the last step, rad (zero without an angle).
+    pub psi_err_rad: R,
+    /// Phase-rate term only: whether `ψ_f` holds an angle (false at start and after the
+    /// apparent power fell below `PSI_MIN_POWER_PU`).
+    pub psi_valid: bool,
 }
 
 impl<R: Real> DgState<R> {
@@ -117,6 +174,11 @@ impl<R: Real> DgState<R> {
             if !x.is_finite() {
                 *x = R::ZERO;
             }
+        }
+        if !(self.psi_f_rad + self.psi_err_rad).is_finite() {
+            self.psi_f_rad = R::ZERO;
+            self.psi_err_rad = R::ZERO;
+            self.psi_valid = false;
         }
         if !(self.i_a.is_finite() && self.i_a >= R::ZERO) {
             self.i_a = R::ZERO;
@@ -151,6 +213,19 @@ pub struct Output<R> {
     pub flags: Flags,
 }
 
+/// The continuous-time right-hand side of the law ([`DgLaw::rates`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rates<R> {
+    /// `dθ/dt = f`, turns/s (Hz), without the output clamp.
+    pub f_hz: R,
+    /// `dP_f/dt`, W/s.
+    pub dp_f_w_per_s: R,
+    /// `dQ_f/dt`, var/s.
+    pub dq_f_var_per_s: R,
+    /// `dψ_f/dt`, rad/s (zero without the phase-rate term).
+    pub dpsi_f_rad_per_s: R,
+}
+
 /// One DG's law, discretised for a step `dt_s`: parameters plus the step's constants.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DgLaw<R> {
@@ -160,6 +235,34 @@ pub struct DgLaw<R> {
     alpha: R,
     /// `alpha / (w_c dt)`: weight of the initial filter value in the step's mean.
     beta: R,
+    /// Phase-rate term: `k_ψ·w_ψ/(2π)`, Hz per rad (zero when off).
+    psi_gain_hz_per_rad: R,
+    /// `1 − e^{−w_ψ dt}` and `alpha_psi / (w_ψ dt)`, as `alpha` and `beta`.
+    alpha_psi: R,
+    beta_psi: R,
+    /// `(PSI_MIN_POWER_PU · S_base)²`, VA².
+    psi_s2_min: R,
+}
+
+/// The exact step constants of a first-order filter with corner `w` (rad/s) over `dt` (s):
+/// `(1 − e^{−w dt}, (1 − e^{−w dt})/(w dt))`.
+fn filter_constants<R: Real>(w: R, dt: R) -> (R, R) {
+    let x = w * dt;
+    let alpha = -(-x).exp_m1();
+    // For tiny w·dt, alpha/x → 1; the quotient stays accurate because expm1 is.
+    (alpha, alpha / x)
+}
+
+/// `x` (rad) wrapped to `(−π, π]`.
+#[inline]
+pub fn wrap_pi<R: Real>(x: R) -> R {
+    let pi = R::from_f64(core::f64::consts::PI);
+    let y = x - R::TWO_PI * (x / R::TWO_PI + R::from_f64(0.5)).floor();
+    if y > -pi {
+        y
+    } else {
+        y + R::TWO_PI
+    }
 }
 
 fn check(ok: bool, name: &'static str) -> Result<(), LawError> {
@@ -193,6 +296,10 @@ impl<R: Real> Params<R> {
                 Scheme::Optimal => Scheme::Optimal,
                 Scheme::Proportional { phi } => Scheme::Proportional { phi: c(phi) },
             },
+            phase_rate: PhaseRate {
+                k_psi: c(self.phase_rate.k_psi),
+                w_psi_rad_s: c(self.phase_rate.w_psi_rad_s),
+            },
         }
     }
 
@@ -218,6 +325,12 @@ impl<R: Real> Params<R> {
         if let Scheme::Proportional { phi } = self.scheme {
             check(phi.is_finite() && phi > R::ZERO && phi <= R::ONE, "phi")?;
         }
+        let pr = &self.phase_rate;
+        check(
+            pr.k_psi.is_finite() && pr.k_psi >= R::ZERO && pr.k_psi < R::ONE,
+            "k_psi",
+        )?;
+        positive(pr.w_psi_rad_s, "w_psi_rad_s")?;
         Ok(())
     }
 }
@@ -227,19 +340,28 @@ impl<R: Real> DgLaw<R> {
     pub fn new(params: Params<R>, dt_s: R) -> Result<Self, LawError> {
         params.validate()?;
         positive(dt_s, "dt_s")?;
-        let x = params.w_c_rad_s * dt_s;
-        let alpha = -(-x).exp_m1();
-        // For tiny w_c·dt, alpha/x → 1; the quotient stays accurate because expm1 is.
-        let beta = alpha / x;
+        let (alpha, beta) = filter_constants(params.w_c_rad_s, dt_s);
+        let pr = &params.phase_rate;
+        let (alpha_psi, beta_psi) = filter_constants(pr.w_psi_rad_s, dt_s);
+        for (a, b) in [(alpha, beta), (alpha_psi, beta_psi)] {
+            check(a.is_finite() && b.is_finite() && a > R::ZERO, "dt_s")?;
+        }
+        let psi_gain_hz_per_rad = pr.k_psi * pr.w_psi_rad_s / R::TWO_PI;
+        let s_min = R::from_f64(PSI_MIN_POWER_PU) * params.s_base_va;
+        let psi_s2_min = s_min * s_min;
         check(
-            alpha.is_finite() && beta.is_finite() && alpha > R::ZERO,
-            "dt_s",
+            psi_gain_hz_per_rad.is_finite() && psi_s2_min.is_finite(),
+            "w_psi_rad_s",
         )?;
         Ok(DgLaw {
             params,
             dt_s,
             alpha,
             beta,
+            psi_gain_hz_per_rad,
+            alpha_psi,
+            beta_psi,
+            psi_s2_min,
         })
     }
 
@@ -289,6 +411,9 @@ impl<R: Real> DgLaw<R> {
             i_a: R::ZERO,
             phi,
             flags,
+            psi_f_rad: R::ZERO,
+            psi_err_rad: R::ZERO,
+            psi_valid: false,
         }
     }
 
@@ -325,10 +450,34 @@ impl<R: Real> DgLaw<R> {
     /// measurement constant over it; so the steady state does not depend on the step size.
     /// Never panics; every input, also NaN and ±Inf, gives finite outputs.
     pub fn step(&self, curves: &Curves<R>, st: &mut DgState<R>, m: &Measurement<R>) -> Output<R> {
+        self.step_impl(curves, st, m, None)
+    }
+
+    /// [`step`](Self::step) with a further frequency term, for analysing transient terms that
+    /// are not part of the law: `bias_hz` is that term's mean over the step, added before the
+    /// frequency clamp (the output's term is passed to [`output_with_bias`](Self::output_with_bias)).
+    pub fn step_with_bias(
+        &self,
+        curves: &Curves<R>,
+        st: &mut DgState<R>,
+        m: &Measurement<R>,
+        bias_hz: R,
+    ) -> Output<R> {
+        self.step_impl(curves, st, m, Some(bias_hz))
+    }
+
+    #[inline(always)]
+    fn step_impl(
+        &self,
+        curves: &Curves<R>,
+        st: &mut DgState<R>,
+        m: &Measurement<R>,
+        bias_hz: Option<R>,
+    ) -> Output<R> {
         let p = &self.params;
         // A restored state might hold garbage; never let it propagate. One test on the sum
         // covers the common case (any NaN or ±Inf makes it non-finite).
-        let sum = st.p_f_w + st.q_f_w + st.theta_lo_turns + st.i_a;
+        let sum = st.p_f_w + st.q_f_w + st.theta_lo_turns + st.i_a + st.psi_f_rad + st.psi_err_rad;
         if !(sum.is_finite() && st.i_a >= R::ZERO) {
             st.sanitize();
         }
@@ -350,7 +499,14 @@ impl<R: Real> DgLaw<R> {
         // Mean of P_f over the step: P + (P_f0 − P)·(1 − e^{−x})/x.
         let (gain, phi_flag) = self.gain(phi);
         let p_mean = p_w + (p_f0 - p_w) * self.beta;
-        let f_mean = (p.f_min_hz + gain * p_mean).clamp_to(p.f_min_hz, p.f_max_hz);
+        let mut f_mean = p.f_min_hz + gain * p_mean;
+        if self.psi_gain_hz_per_rad != R::ZERO {
+            f_mean += self.psi_step(st, p_w, q_var);
+        }
+        if let Some(b) = bias_hz {
+            f_mean += b;
+        }
+        let f_mean = f_mean.clamp_to(p.f_min_hz, p.f_max_hz);
         // θ + δ by an error-free sum: θ_hi + θ_lo carries the exact phase, θ_lo is fed back.
         let theta = st.theta_turns;
         let y = f_mean * self.dt_s + st.theta_lo_turns;
@@ -369,7 +525,28 @@ impl<R: Real> DgLaw<R> {
         st.theta_lo_turns = lo;
         st.phi = phi;
         st.flags = flags;
-        self.output_with(st, gain, phi_flag)
+        self.output_with(st, gain, phi_flag, bias_hz)
+    }
+
+    /// Advances the angle filter of the phase-rate term over one step with the (cleaned)
+    /// powers held, and returns the term's mean over the step, Hz.
+    fn psi_step(&self, st: &mut DgState<R>, p_w: R, q_var: R) -> R {
+        // The powers are cleaned (finite, at most MEAS_LIMIT_W): the sum is finite in f32 too.
+        if p_w * p_w + q_var * q_var <= self.psi_s2_min {
+            st.psi_valid = false;
+            st.psi_err_rad = R::ZERO;
+            return R::ZERO;
+        }
+        let psi = q_var.atan2(p_w);
+        if !st.psi_valid {
+            st.psi_f_rad = psi;
+            st.psi_valid = true;
+        }
+        let e0 = wrap_pi(psi - st.psi_f_rad);
+        st.psi_f_rad = wrap_pi(st.psi_f_rad + self.alpha_psi * e0);
+        st.psi_err_rad = wrap_pi(psi - st.psi_f_rad);
+        // The error decays as e0·e^{−w_ψ t} over the step: its mean is e0·beta_psi.
+        self.psi_gain_hz_per_rad * e0 * self.beta_psi
     }
 
     /// One step fed with instantaneous samples (EMT fidelity, firmware): the own output
@@ -392,14 +569,33 @@ impl<R: Real> DgLaw<R> {
     /// The outputs that belong to a state (they depend on the state only: no feed-through).
     pub fn output(&self, st: &DgState<R>) -> Output<R> {
         let (gain, phi_flag) = self.gain(st.phi);
-        self.output_with(st, gain, phi_flag)
+        self.output_with(st, gain, phi_flag, None)
+    }
+
+    /// [`output`](Self::output) with a further frequency term `bias_hz` added before the
+    /// clamp (see [`step_with_bias`](Self::step_with_bias)).
+    pub fn output_with_bias(&self, st: &DgState<R>, bias_hz: R) -> Output<R> {
+        let (gain, phi_flag) = self.gain(st.phi);
+        self.output_with(st, gain, phi_flag, Some(bias_hz))
     }
 
     /// [`output`](Self::output) with `gain(st.phi)` already known.
-    #[inline]
-    fn output_with(&self, st: &DgState<R>, gain: R, phi_flag: u32) -> Output<R> {
+    #[inline(always)]
+    fn output_with(
+        &self,
+        st: &DgState<R>,
+        gain: R,
+        phi_flag: u32,
+        bias_hz: Option<R>,
+    ) -> Output<R> {
         let p = &self.params;
-        let f_raw = p.f_min_hz + gain * st.p_f_w;
+        let mut f_raw = p.f_min_hz + gain * st.p_f_w;
+        if self.psi_gain_hz_per_rad != R::ZERO {
+            f_raw += self.psi_gain_hz_per_rad * st.psi_err_rad;
+        }
+        if let Some(b) = bias_hz {
+            f_raw += b;
+        }
         let mut flags = st.flags | phi_flag;
         if f_raw > p.f_max_hz {
             flags |= Flags::FREQ_HIGH;
@@ -425,18 +621,27 @@ impl<R: Real> DgLaw<R> {
         }
     }
 
-    /// The continuous-time right-hand side `(dθ/dt in turns/s, dP_f/dt, dQ_f/dt)` of the
-    /// law at a state and measurement (guards applied as in [`step`](Self::step), without the
-    /// frequency clamp): what the small-signal analysis linearises.
-    pub fn rates(&self, curves: &Curves<R>, st: &DgState<R>, m: &Measurement<R>) -> (R, R, R) {
+    /// The continuous-time right-hand side of the law at a state and measurement (guards
+    /// applied as in [`step`](Self::step), without the frequency clamp): what the
+    /// small-signal analysis linearises. The phase-rate term counts when `st.psi_valid` and
+    /// the measured apparent power is above `PSI_MIN_POWER_PU·S_base`.
+    pub fn rates(&self, curves: &Curves<R>, st: &DgState<R>, m: &Measurement<R>) -> Rates<R> {
         let p = &self.params;
         let (phi, _) = self.share(curves, m.i_rms_a);
         let (gain, _) = self.gain(phi);
-        (
-            p.f_min_hz + gain * st.p_f_w,
-            p.w_c_rad_s * (m.p_w - st.p_f_w),
-            p.w_c_rad_s * (m.q_var - st.q_f_w),
-        )
+        let mut r = Rates {
+            f_hz: p.f_min_hz + gain * st.p_f_w,
+            dp_f_w_per_s: p.w_c_rad_s * (m.p_w - st.p_f_w),
+            dq_f_var_per_s: p.w_c_rad_s * (m.q_var - st.q_f_w),
+            dpsi_f_rad_per_s: R::ZERO,
+        };
+        let s2 = m.p_w * m.p_w + m.q_var * m.q_var;
+        if self.psi_gain_hz_per_rad != R::ZERO && st.psi_valid && s2 > self.psi_s2_min {
+            let e = wrap_pi(m.q_var.atan2(m.p_w) - st.psi_f_rad);
+            r.f_hz += self.psi_gain_hz_per_rad * e;
+            r.dpsi_f_rad_per_s = p.phase_rate.w_psi_rad_s * e;
+        }
+        r
     }
 }
 

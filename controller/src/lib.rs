@@ -31,6 +31,10 @@
 //! * A non-finite or negative current measurement, or non-finite power measurements: the last
 //!   valid value is held. Finite but absurd powers are clamped to `±MEAS_LIMIT_W`.
 //!
+//! An option beyond the paper, off by default ([`PhaseRate`]): a transient phase-rate term
+//! `k_ψ·w_ψ/(2π)·wrap(ψ_i − ψ_i,f)` on the frequency, with `ψ_i = atan2(Q_i, P_i)`, that speeds
+//! up synchronisation and vanishes in every steady state.
+//!
 //! The state ([`DgState`]) is plain `Copy` data: saving and restoring it is a copy.
 
 #![no_std]
@@ -44,7 +48,7 @@ mod real;
 pub use curves::{CurveError, Curves};
 pub use frontend::{FrontEndState, SAMPLE_LIMIT, SOGI_K};
 pub use law::{
-    DgController, DgLaw, DgState, Flags, LawError, Measurement, Output, Params, Scheme,
-    MEAS_LIMIT_W,
+    wrap_pi, DgController, DgLaw, DgState, Flags, LawError, Measurement, Output, Params, PhaseRate,
+    Rates, Scheme, MEAS_LIMIT_W, PSI_MIN_POWER_PU,
 };
 pub use real::Real;

@@ -36,6 +36,9 @@ pub trait Real:
     /// `(sin 2πx, cos 2πx)` for `x` in turns. `f32` uses a polynomial on an octant (no libm
     /// call, absolute error below 3e-7, a few dozen instructions); `f64` uses libm.
     fn sin_cos_turns(self) -> (Self, Self);
+    /// The angle of the point `(x, self)` in rad, in `[−π, π]` (libm; used only by the optional
+    /// phase-rate term).
+    fn atan2(self, x: Self) -> Self;
 
     /// The larger of two numbers; `other` when `self` is NaN.
     #[inline]
@@ -110,6 +113,10 @@ impl Real for f64 {
         let r = self - libm::round(self);
         libm::sincos(Self::TWO_PI * r)
     }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        libm::atan2(self, x)
+    }
 }
 
 impl Real for f32 {
@@ -149,6 +156,10 @@ impl Real for f32 {
     #[inline]
     fn sin_cos_turns(self) -> (Self, Self) {
         sin_cos_turns_f32(self)
+    }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        libm::atan2f(self, x)
     }
 }
 

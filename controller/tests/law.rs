@@ -1,6 +1,8 @@
 //! The control law on its own: discretisation, steady state, guards.
 
-use controller::{Curves, DgController, DgLaw, Flags, LawError, Measurement, Params, Scheme};
+use controller::{
+    wrap_pi, Curves, DgController, DgLaw, Flags, LawError, Measurement, Params, PhaseRate, Scheme,
+};
 
 /// Three DGs whose shares change at 10 A: (1, 2, 3)/6 below, (2, 1, 1)/4 at 20 A.
 const I_A: [f64; 3] = [1.0, 10.0, 20.0];
@@ -23,6 +25,14 @@ fn params(index: usize) -> Params<f64> {
         i_min_a: 0.5,
         phi_min: 1e-3,
         scheme: Scheme::Optimal,
+        phase_rate: PhaseRate::off(),
+    }
+}
+
+fn with_phase_rate(index: usize, k_psi: f64, w_psi_rad_s: f64) -> Params<f64> {
+    Params {
+        phase_rate: PhaseRate { k_psi, w_psi_rad_s },
+        ..params(index)
     }
 }
 
@@ -237,6 +247,18 @@ fn bad_parameters_are_named() {
     let mut p = params(0);
     p.scheme = Scheme::Proportional { phi: 1.5 };
     assert_eq!(DgLaw::new(p, 1e-4).unwrap_err(), LawError::BadParam("phi"));
+    for k in [1.0, -0.1, f64::NAN] {
+        assert_eq!(
+            DgLaw::new(with_phase_rate(0, k, 10.0), 1e-4).unwrap_err(),
+            LawError::BadParam("k_psi")
+        );
+    }
+    for w in [0.0, -1.0, f64::INFINITY] {
+        assert_eq!(
+            DgLaw::new(with_phase_rate(0, 0.5, w), 1e-4).unwrap_err(),
+            LawError::BadParam("w_psi_rad_s")
+        );
+    }
     assert_eq!(
         DgController::new(params(3), 1e-4, curves(), 0.0).unwrap_err(),
         LawError::IndexOutOfRange
@@ -260,4 +282,130 @@ fn state_is_plain_data() {
     b.state = saved;
     let rb = run(&mut b);
     assert_eq!(ra, rb);
+}
+
+#[test]
+fn wrap_is_in_range_and_keeps_the_angle() {
+    use std::f64::consts::{PI, TAU};
+    for x in [-10.0, -PI, -3.0, 0.0, 3.0, PI, 7.0, 1e3, -1e3] {
+        let y = wrap_pi(x);
+        assert!(y > -PI && y <= PI, "{x} -> {y}");
+        assert!(((x - y) / TAU - ((x - y) / TAU).round()).abs() < 1e-9);
+        let y32 = wrap_pi(x as f32);
+        assert!(
+            y32 > -PI as f32 - 1e-6 && y32 <= PI as f32 + 1e-6,
+            "{x} -> {y32}"
+        );
+    }
+    assert_eq!(wrap_pi(-PI), PI);
+}
+
+#[test]
+fn phase_rate_off_is_the_paper_law_bit_for_bit() {
+    // k_psi = 0 with any filter corner is the law without the term, whatever the inputs.
+    let dt = 1.0 / 12_800.0;
+    let mut a = DgController::new(params(2), dt, curves(), 0.3).unwrap();
+    let mut b = DgController::new(with_phase_rate(2, 0.0, 123.0), dt, curves(), 0.3).unwrap();
+    for k in 0..5000 {
+        let x = k as f64 * 0.01;
+        let m = meas(
+            5.0 + x.sin(),
+            300.0 + 50.0 * x.cos(),
+            80.0 * (2.0 * x).sin(),
+        );
+        assert_eq!(a.step(&m), b.step(&m), "step {k}");
+        assert_eq!(a.state, b.state);
+    }
+}
+
+#[test]
+fn phase_rate_leaves_the_steady_state_alone() {
+    // Constant powers: the term decays to zero, and f, φ, V are those of the paper's law.
+    let dt = 1e-3;
+    let mut a = DgController::new(params(1), dt, curves(), 0.0).unwrap();
+    let mut b = DgController::new(with_phase_rate(1, 0.6, 10.0), dt, curves(), 0.0).unwrap();
+    let m = meas(5.0, 300.0, -120.0);
+    let (mut oa, mut ob) = (a.output(), b.output());
+    for _ in 0..20_000 {
+        oa = a.step(&m);
+        ob = b.step(&m);
+    }
+    assert!(b.state.psi_valid);
+    assert!(b.state.psi_err_rad.abs() < 1e-12, "{}", b.state.psi_err_rad);
+    assert!((b.state.psi_f_rad - (-120.0f64).atan2(300.0)).abs() < 1e-12);
+    assert!((oa.f_hz - ob.f_hz).abs() < 1e-12);
+    assert_eq!((oa.phi, oa.v_ref_rms_v), (ob.phi, ob.v_ref_rms_v));
+}
+
+#[test]
+fn phase_rate_feeds_back_the_fraction_k_psi_of_the_slip() {
+    // A power angle turning at s Hz (constant |S|) through the angle filter leaves the
+    // error 2π·s/w_ψ in steady state, so the term is k_ψ·w_ψ/(2π)·2π·s/w_ψ = k_ψ·s Hz. The
+    // angle crosses ±π many times on the way (wrap).
+    let (k_psi, w_psi, s_hz) = (0.6, 10.0, 0.2);
+    let dt = 1e-4;
+    let mut a = DgController::new(params(1), dt, curves(), 0.0).unwrap();
+    let mut b = DgController::new(with_phase_rate(1, k_psi, w_psi), dt, curves(), 0.0).unwrap();
+    let (mut oa, mut ob) = (a.output(), b.output());
+    let steps = 100_000; // 10 s: 100 filter time constants, 2 turns of the angle
+    for k in 0..steps {
+        // Angle at the step's middle, so that the held sample is the step's mean.
+        let psi = std::f64::consts::TAU * s_hz * (k as f64 + 0.5) * dt;
+        let m = meas(5.0, 400.0 * psi.cos(), 400.0 * psi.sin());
+        oa = a.step(&m);
+        ob = b.step(&m);
+    }
+    // The rest of the law sees the powers only through P_f, which is the same in both.
+    assert_eq!(a.state.p_f_w, b.state.p_f_w);
+    let extra = ob.f_hz - oa.f_hz;
+    assert!(
+        (extra - k_psi * s_hz).abs() < 1e-3 * k_psi * s_hz,
+        "{extra}"
+    );
+}
+
+#[test]
+fn phase_rate_needs_an_angle() {
+    // Below 1e-6·S_base of apparent power there is no angle: no term, and the filter restarts
+    // from the next valid angle instead of jumping.
+    let dt = 1e-3;
+    let mut c = DgController::new(with_phase_rate(0, 0.6, 10.0), dt, curves(), 0.0).unwrap();
+    let mut plain = DgController::new(params(0), dt, curves(), 0.0).unwrap();
+    for _ in 0..100 {
+        let m = meas(0.0, 0.0, 0.0);
+        assert_eq!(c.step(&m), plain.step(&m));
+        assert!(!c.state.psi_valid && c.state.psi_err_rad == 0.0);
+    }
+    c.step(&meas(5.0, 0.0, 200.0));
+    assert!(c.state.psi_valid);
+    assert_eq!(c.state.psi_f_rad, std::f64::consts::FRAC_PI_2);
+    c.step(&meas(5.0, 1e-7, 0.0));
+    assert!(!c.state.psi_valid && c.state.psi_err_rad == 0.0);
+    // Non-finite powers are held at the filtered values, as without the term.
+    let o = c.step(&meas(5.0, f64::NAN, f64::INFINITY));
+    assert!(o.f_hz.is_finite() && c.state.psi_f_rad.is_finite());
+    assert!(o.flags.contains(Flags::BAD_POWER));
+}
+
+#[test]
+fn phase_rate_rates_match_the_step() {
+    // The continuous form: dθ/dt gains k_ψ·w_ψ/(2π)·wrap(ψ − ψ_f), dψ_f/dt = w_ψ·wrap(ψ − ψ_f).
+    let law = DgLaw::new(with_phase_rate(1, 0.5, 20.0), 1e-4).unwrap();
+    let plain = DgLaw::new(params(1), 1e-4).unwrap();
+    let mut st = law.initial_state(&curves(), 0.0);
+    st.p_f_w = 250.0;
+    st.psi_f_rad = 3.0;
+    st.psi_valid = true;
+    let m = meas(5.0, -300.0, -10.0); // ψ just below −π + 0.04: the error wraps
+    let r = law.rates(&curves(), &st, &m);
+    let r0 = plain.rates(&curves(), &st, &m);
+    let e = wrap_pi((-10.0f64).atan2(-300.0) - 3.0);
+    assert!(e.abs() < 0.4, "{e}");
+    assert!((r.dpsi_f_rad_per_s - 20.0 * e).abs() < 1e-12);
+    assert!((r.f_hz - r0.f_hz - 0.5 * 20.0 / std::f64::consts::TAU * e).abs() < 1e-12);
+    assert_eq!(
+        (r.dp_f_w_per_s, r.dq_f_var_per_s),
+        (r0.dp_f_w_per_s, r0.dq_f_var_per_s)
+    );
+    assert_eq!(r0.dpsi_f_rad_per_s, 0.0);
 }

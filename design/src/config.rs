@@ -4,7 +4,7 @@
 use crate::cost::Cost;
 use crate::dispatch::{Problem, Unit};
 use crate::table::DispatchTable;
-use controller::{Params, Scheme};
+use controller::{Params, PhaseRate, Scheme};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -67,6 +67,13 @@ pub struct Grid {
     /// `false` (default): an averaged inverter behind its passive LC filter.
     #[serde(default)]
     pub inner_voltage_loop: bool,
+    /// Gain of the optional phase-rate term `k_ψ` (see `controller::PhaseRate`), in `[0, 1)`.
+    /// Default 0: the paper's law.
+    #[serde(default)]
+    pub k_psi: f64,
+    /// Corner of the phase-rate term's angle filter `w_ψ`, rad/s. Default 10.
+    #[serde(default = "default_w_psi")]
+    pub w_psi_rad_s: f64,
     /// Default LC filter of every DG (overridden per DG).
     #[serde(flatten)]
     pub filter: FilterSpec,
@@ -133,6 +140,10 @@ pub struct Config {
 
 fn default_phi_min() -> f64 {
     1e-3
+}
+
+fn default_w_psi() -> f64 {
+    10.0
 }
 
 fn default_table_tol() -> f64 {
@@ -268,6 +279,13 @@ impl Config {
             positive(f, "grid.f_nom_hz")?;
         }
         positive(g.table_tol_w, "grid.table_tol_w")?;
+        if !(g.k_psi.is_finite() && (0.0..1.0).contains(&g.k_psi)) {
+            return fail(
+                "grid.k_psi",
+                format!("{} must be in [0, 1) (0: no phase-rate term)", g.k_psi),
+            );
+        }
+        positive(g.w_psi_rad_s, "grid.w_psi_rad_s")?;
         g.filter.validate("grid.")?;
         if self.dg.is_empty() {
             return fail("dg", "at least one [[dg]] is needed");
@@ -413,6 +431,10 @@ impl Config {
                 }
             } else {
                 Scheme::Optimal
+            },
+            phase_rate: PhaseRate {
+                k_psi: g.k_psi,
+                w_psi_rad_s: g.w_psi_rad_s,
             },
         }
     }

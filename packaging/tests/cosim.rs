@@ -60,3 +60,110 @@ fn cosimulation_equals_native_simulation() {
         assert!(worst <= 1e-9, "{} {}: {worst}", fid.name(), scheme.name());
     }
 }
+
+/// Frequency spread (max − min over the DGs), Hz.
+fn spread(s: &sim::Snapshot) -> f64 {
+    let f = s.out.iter().map(|o| o.f_hz);
+    f.clone().fold(f64::MIN, f64::max) - f.fold(f64::MAX, f64::min)
+}
+
+/// The controller's phase-rate option (`grid.k_psi`, off by default) through the packaged
+/// FMUs: co-simulation still equals the native simulation over Case 1, both fidelities.
+#[test]
+fn phase_rate_option_through_the_fmus() {
+    let cfg_file = common::paper_config_with("k_psi = 0.6");
+    let (_keep, dir) = common::build_fmus(cfg_file.path());
+    let on = Plant::new(design::Config::from_file(cfg_file.path()).unwrap()).unwrap();
+    assert_eq!(on.cfg.params(0, false).phase_rate.k_psi, 0.6);
+    let sc = Scenario::from_file(&common::example("paper-case1.toml")).unwrap();
+    let dt = sc.run.dt_s;
+    let steps = (sc.run.t_end_s / dt).round() as usize;
+    let flat = on.table.flat::<f64>();
+    for fid in [Fidelity::Phasor, Fidelity::Emt] {
+        let scheme = SchemeKind::Optimal;
+        let mut sys = packaging::cosim::system(&dir, &on, &sc, fid, scheme).unwrap();
+        sys.initialize(0.0, sc.run.t_end_s).unwrap();
+        let mut lp = Loop::new(&on, &sc, &flat, scheme, fid).unwrap();
+        let mut worst: f64 = 0.0;
+        for k in 1..=steps {
+            sys.step(dt).unwrap();
+            lp.advance().unwrap();
+            if k % 16 != 0 && k != steps {
+                continue;
+            }
+            let s = lp.snapshot();
+            for i in 1..=on.n() {
+                for (name, want) in [("f", s.out[i - 1].f_hz), ("theta", s.out[i - 1].theta_rad)] {
+                    let got = sys.get_real(&format!("DG{i}.{name}")).unwrap();
+                    worst = worst.max(rel(got, want));
+                }
+            }
+        }
+        eprintln!(
+            "phase-rate option, {}: worst relative difference co-simulation vs native {worst:e}",
+            fid.name()
+        );
+        assert!(worst <= 1e-9, "{}: {worst}", fid.name());
+    }
+}
+
+/// Seconds until the frequency spread stays below `tol` Hz, and the last snapshot.
+fn time_to_synchronise(plant: &Plant, sc: &Scenario, tol: f64) -> (f64, sim::Snapshot) {
+    let flat = plant.table.flat::<f64>();
+    let mut lp = Loop::new(plant, sc, &flat, SchemeKind::Optimal, Fidelity::Phasor).unwrap();
+    let steps = (sc.run.t_end_s / sc.run.dt_s).round() as usize;
+    let mut since = None;
+    for _ in 0..steps {
+        lp.advance().unwrap();
+        let s = lp.snapshot();
+        match (spread(s) < tol, since) {
+            (true, None) => since = Some(s.t_s),
+            (false, Some(_)) => since = None,
+            _ => {}
+        }
+    }
+    (since.unwrap_or(f64::INFINITY), lp.snapshot().clone())
+}
+
+/// The phase-rate option synchronises the DGs faster from start-up at Case 1's first load
+/// (Table 1's filters), and they reach the paper's operating point: equal frequencies
+/// `f_min + h·ΣP/S_base` and shares `P_i/ΣP = φ_i`. The frequency spread itself is larger at
+/// first: the term multiplies every DG's slip by `1/(1 − k_psi)`, which is what speeds up
+/// the phase modes.
+#[test]
+fn phase_rate_option_synchronises_faster_to_the_same_point() {
+    let cfg_file = common::paper_config_with("k_psi = 0.6");
+    let on = Plant::new(design::Config::from_file(cfg_file.path()).unwrap()).unwrap();
+    let off =
+        Plant::new(design::Config::from_file(&common::example("paper.toml")).unwrap()).unwrap();
+    let sc = Scenario::from_toml_str(
+        "[run]\nt_end_s = 60.0\ndt_s = 1e-3\n[[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n",
+    )
+    .unwrap();
+    let tol = 1e-4;
+    let (t_off, _) = time_to_synchronise(&off, &sc, tol);
+    let (t_on, s) = time_to_synchronise(&on, &sc, tol);
+    eprintln!(
+        "spread below {tol:e} Hz after {t_off:.2} s (paper's law), {t_on:.2} s (k_psi = 0.6)"
+    );
+    assert!(t_on < 0.5 * t_off, "{t_on} vs {t_off}");
+    let g = &on.cfg.grid;
+    let p_total: f64 = s.p_w.iter().sum();
+    let f_eq = g.f_min_hz + g.h_hz_per_pu * p_total / g.s_base_va;
+    assert!(spread(&s) < 1e-9, "{}", spread(&s));
+    for (i, o) in s.out.iter().enumerate() {
+        assert!(
+            (o.f_hz - f_eq).abs() < 1e-9,
+            "DG{} f {} vs {f_eq}",
+            i + 1,
+            o.f_hz
+        );
+        let share = s.p_w[i] / p_total;
+        assert!(
+            (share - o.phi).abs() < 1e-9,
+            "DG{} share {share} vs {}",
+            i + 1,
+            o.phi
+        );
+    }
+}

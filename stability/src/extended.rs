@@ -1,11 +1,17 @@
-//! The control law with transient terms that vanish in steady state: a wrapper around the core
-//! law ([`controller::DgLaw`]), for the analysis and the simulations of this crate.
+//! The control law with transient terms that vanish in steady state, for the analysis and the
+//! simulations of this crate:
 //!
 //! ```text
 //! f_i = f_min + h/(max(φ_i, φ_min)·S_base) · (P_i,f + k_p·(P_i − P_i,f))      (washout on P)
 //!             + k_ψ · w_ψ/(2π) · wrap(ψ_i − ψ_i,f)                            (phase rate)
 //! dψ_i,f/dt = w_ψ · wrap(ψ_i − ψ_i,f),   ψ_i = atan2(Q_i, P_i)
 //! ```
+//!
+//! The phase-rate term is an option of the controller core itself ([`controller::PhaseRate`],
+//! off by default; FMU parameters `k_psi`, `w_psi_rad_s`; config keys `grid.k_psi`,
+//! `grid.w_psi_rad_s`): [`ExtendedLaw`] only sets it in the core law's parameters. The washout
+//! on `P` (the design's first idea, which does not help) exists only here, as a frequency
+//! term added through the core's [`DgLaw::step_with_bias`].
 //!
 //! `ψ_i` is the angle of the DG's own complex power: its terminal voltage's phase against the
 //! string current, which is common to all DGs. `w_ψ·wrap(ψ − ψ_f)` is a filtered `dψ_i/dt =
@@ -25,33 +31,11 @@
 //! Larger `k_ψ` or `w_ψ` go further at light load and lose damping at heavy load (`k_ψ = 0.8`,
 //! `w_ψ = 20` is unstable at 2 kW). The washout on `P` barely helps: `k_p > 0` slows the phase
 //! modes, `k_p = −100` speeds them by under 20 %, and `k_p = −1000` is unstable.
-//!
-//! # The change the controller core would need (off by default)
-//!
-//! * `Params<R>`: `k_psi: R` (dimensionless, `[0, 1)`, default `0` = the paper's law) and
-//!   `w_psi_rad_s: R` (rad/s, default `10`); `validate` checks `0 ≤ k_psi < 1` and
-//!   `w_psi_rad_s > 0`.
-//! * `DgLaw<R>`: the constants `alpha_psi = 1 − e^{−w_ψ dt}` and `beta_psi = alpha_psi/(w_ψ dt)`,
-//!   made in `new` like `alpha`/`beta`.
-//! * `DgState<R>`: `psi_f_rad: R` (filtered power angle), `psi_err_rad: R` (last
-//!   `wrap(ψ − ψ_f)` after the update, for `output`), `psi_valid: bool` (no angle yet).
-//! * `step`, when `k_psi ≠ 0` and `hypot(P, Q) > 1e-6·S_base` (after the existing clean-up of
-//!   `P`, `Q`): `ψ = atan2(Q, P)` (libm); if `!psi_valid`, `ψ_f = ψ`, `psi_valid = true`;
-//!   `e0 = wrap(ψ − ψ_f)` to `(−π, π]`; add `k_psi·w_psi/(2π)·e0·beta_psi` to `f_mean`
-//!   **before** its clamp to `[f_min, f_max]`; then `ψ_f = wrap(ψ_f + alpha_psi·e0)` and
-//!   `psi_err = wrap(ψ − ψ_f)`. Below the power threshold nothing changes.
-//! * `output`: `f = clamp(f_min + gain·P_f + k_psi·w_psi/(2π)·psi_err)` (with `psi_valid`).
-//! * `rates`: `dθ/dt += k_psi·w_psi/(2π)·wrap(ψ − ψ_f)`, plus a fourth rate
-//!   `dψ_f/dt = w_psi·wrap(ψ − ψ_f)` (a new method, e.g. `rates_ext`, to keep the 3-tuple).
-//! * FMU: two parameters `k_psi`, `w_psi_rad_s` (defaults 0 and 10); config keys
-//!   `grid.k_psi`, `grid.w_psi_rad_s` with the same defaults.
-//!
-//! [`ExtendedLaw::step`] is exactly that (in `f64`, without the core's compensated phase
-//! sum), and [`ExtendedLaw::rates`] the continuous form.
 
-use controller::{Curves, DgLaw, DgState, Measurement, Output};
+use controller::{
+    Curves, DgLaw, DgState, Measurement, Output, Params, PhaseRate, PSI_MIN_POWER_PU,
+};
 use serde::{Deserialize, Serialize};
-use std::f64::consts::{PI, TAU};
 
 use crate::Error;
 
@@ -130,27 +114,15 @@ impl Extension {
     }
 }
 
-/// `x` wrapped to `(−π, π]`.
-pub fn wrap_pi(x: f64) -> f64 {
-    let y = x - TAU * (x / TAU).round();
-    if y <= -PI {
-        y + TAU
-    } else {
-        y
-    }
-}
+pub use controller::wrap_pi;
 
-/// The state of the extended law: the core state plus the angle filter.
+/// The state of the extended law: the core state (with the angle filter of the phase-rate
+/// term) plus the washout's memory.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ExtState {
     pub base: DgState<f64>,
-    /// Filtered power angle `ψ_f`, rad.
-    pub psi_f_rad: f64,
-    /// Whether `ψ_f` has been set from a measurement (no angle at zero power).
-    pub psi_valid: bool,
-    /// The last measured active power and power angle (the output's transient terms).
+    /// The last measured active power, W (the output's washout term).
     pub p_last_w: f64,
-    pub psi_last_rad: f64,
 }
 
 /// Rates of the extended law's state.
@@ -167,13 +139,23 @@ pub struct ExtRates {
 /// The core law with the transient terms of [`Extension`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExtendedLaw {
+    /// The core law, with `ext`'s phase-rate term in its parameters.
     pub law: DgLaw<f64>,
     pub ext: Extension,
 }
 
 impl ExtendedLaw {
+    /// `law` with the transient terms of `ext` (its phase-rate term replaces the law's own).
     pub fn new(law: DgLaw<f64>, ext: Extension) -> Result<Self, Error> {
         ext.validate()?;
+        let params = Params {
+            phase_rate: PhaseRate {
+                k_psi: ext.k_psi,
+                w_psi_rad_s: ext.w_psi_rad_s,
+            },
+            ..*law.params()
+        };
+        let law = DgLaw::new(params, law.dt_s()).map_err(|e| Error::Config(format!("{e:?}")))?;
         Ok(ExtendedLaw { law, ext })
     }
 
@@ -183,10 +165,11 @@ impl ExtendedLaw {
         p.h_hz_per_pu / (phi.max(p.phi_min) * p.s_base_va)
     }
 
-    /// The power angle of a measurement, `None` below 1e-6·S_base of apparent power.
+    /// The power angle of a measurement, `None` below the core's threshold
+    /// (`PSI_MIN_POWER_PU·S_base` of apparent power).
     pub fn psi(&self, m: &Measurement<f64>) -> Option<f64> {
-        let s = self.law.params().s_base_va;
-        let ok = m.p_w.is_finite() && m.q_var.is_finite() && m.p_w.hypot(m.q_var) > 1e-6 * s;
+        let s_min = PSI_MIN_POWER_PU * self.law.params().s_base_va;
+        let ok = m.p_w.is_finite() && m.q_var.is_finite() && m.p_w.hypot(m.q_var) > s_min;
         ok.then(|| m.q_var.atan2(m.p_w))
     }
 
@@ -198,113 +181,61 @@ impl ExtendedLaw {
     }
 
     /// The continuous right-hand side at a state and measurement: the core's
-    /// [`DgLaw::rates`] plus the transient terms.
+    /// [`DgLaw::rates`] (with the phase-rate term) plus the washout.
     pub fn rates(&self, curves: &Curves<'_, f64>, st: &ExtState, m: &Measurement<f64>) -> ExtRates {
-        let (f, dp, dq) = self.law.rates(curves, &st.base, m);
+        let c = self.law.rates(curves, &st.base, m);
         let mut r = ExtRates {
-            f_hz: f,
-            dp_f: dp,
-            dq_f: dq,
-            dpsi_f: 0.0,
+            f_hz: c.f_hz,
+            dp_f: c.dp_f_w_per_s,
+            dq_f: c.dq_f_var_per_s,
+            dpsi_f: c.dpsi_f_rad_per_s,
         };
         if self.ext.k_p != 0.0 {
             let (phi, _) = self.law.share(curves, m.i_rms_a);
             r.f_hz += self.gain(phi) * self.ext.k_p * (m.p_w - st.base.p_f_w);
         }
-        if self.ext.has_psi() {
-            if let Some(psi) = self.psi(m) {
-                let e = wrap_pi(psi - st.psi_f_rad);
-                r.dpsi_f = self.ext.w_psi_rad_s * e;
-                r.f_hz += self.ext.k_psi * self.ext.w_psi_rad_s / TAU * e;
-            }
-        }
         r
-    }
-
-    /// The frequency the state asks for (clamped to `[f_min, f_max]`), Hz, with the transient
-    /// terms evaluated at the last measurement.
-    fn f_out(&self, st: &ExtState) -> f64 {
-        let p = self.law.params();
-        let base = &st.base;
-        let mut f = p.f_min_hz
-            + self.gain(base.phi) * (base.p_f_w + self.ext.k_p * (st.p_last_w - base.p_f_w));
-        if self.ext.has_psi() && st.psi_valid {
-            f += self.ext.k_psi * self.ext.w_psi_rad_s / TAU
-                * wrap_pi(st.psi_last_rad - st.psi_f_rad);
-        }
-        f.clamp(p.f_min_hz, p.f_max_hz)
     }
 
     /// The outputs of a state.
     pub fn output(&self, st: &ExtState) -> Output<f64> {
-        let mut o = self.law.output(&st.base);
-        if !self.ext.is_off() {
-            o.f_hz = self.f_out(st);
-            o.omega_rad_s = TAU * o.f_hz;
+        if self.ext.k_p == 0.0 {
+            return self.law.output(&st.base);
         }
-        o
+        let b = &st.base;
+        let washout = self.gain(b.phi) * self.ext.k_p * (st.p_last_w - b.p_f_w);
+        self.law.output_with_bias(b, washout)
     }
 
-    /// One step of `dt` (the core law's), measurement held. With the extension off this is
-    /// [`DgLaw::step`] exactly. Otherwise the core step updates the filters, `φ` and the flags,
-    /// and the phase is then advanced by the exact mean over the step of the whole frequency
-    /// (both filters discretised exactly, as the core does), clamped to `[f_min, f_max]`.
+    /// One step of `dt` (the core law's), measurement held. Without the washout this is the
+    /// core's [`DgLaw::step`] exactly; with it, the washout's exact mean over the step (the
+    /// filter is discretised exactly, as the core does) is added to the frequency before the
+    /// clamp.
     pub fn step(
         &self,
         curves: &Curves<'_, f64>,
         st: &mut ExtState,
         m: &Measurement<f64>,
     ) -> Output<f64> {
-        if self.ext.is_off() {
+        if self.ext.k_p == 0.0 {
             return self.law.step(curves, &mut st.base, m);
         }
         let p = *self.law.params();
         let dt = self.law.dt_s();
-        let theta0 = st.base.theta_turns + st.base.theta_lo_turns;
         let p_f0 = st.base.p_f_w;
-        self.law.step(curves, &mut st.base, m);
         let pw = if m.p_w.is_finite() { m.p_w } else { p_f0 };
-        // Mean over the step of a first-order filter's error e(t) = e0·exp(−w t): e0·β.
-        let beta = |w: f64| {
-            let x = w * dt;
-            -(-x).exp_m1() / x
+        let i_a = if m.i_rms_a.is_finite() && m.i_rms_a >= 0.0 {
+            m.i_rms_a
+        } else {
+            st.base.i_a
         };
-        let b_c = beta(p.w_c_rad_s);
-        let gain = self.gain(st.base.phi);
-        let p_f_mean = pw + (p_f0 - pw) * b_c;
-        let mut f = p.f_min_hz + gain * p_f_mean + gain * self.ext.k_p * (pw - p_f0) * b_c;
+        let (phi, _) = self.law.share(curves, i_a);
+        // Mean over the step of the filter's error (P − P_f)(t) = (P − P_f0)·e^{−w_c t}.
+        let x = p.w_c_rad_s * dt;
+        let b_c = -(-x).exp_m1() / x;
+        let washout = self.gain(phi) * self.ext.k_p * (pw - p_f0) * b_c;
+        self.law.step_with_bias(curves, &mut st.base, m, washout);
         st.p_last_w = pw;
-        if self.ext.has_psi() {
-            if let Some(psi) = self.psi(m) {
-                if !st.psi_valid {
-                    st.psi_f_rad = psi;
-                    st.psi_valid = true;
-                }
-                let w = self.ext.w_psi_rad_s;
-                let e0 = wrap_pi(psi - st.psi_f_rad);
-                f += self.ext.k_psi * w / TAU * e0 * beta(w);
-                st.psi_f_rad = wrap_pi(st.psi_f_rad - (-w * dt).exp_m1() * e0);
-                st.psi_last_rad = psi;
-            }
-        }
-        let f = f.clamp(p.f_min_hz, p.f_max_hz);
-        let t = theta0 + f * dt;
-        st.base.theta_turns = t - t.floor();
-        st.base.theta_lo_turns = 0.0;
         self.output(st)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn wrap_is_in_range() {
-        for x in [-10.0, -PI, -3.0, 0.0, 3.0, PI, 7.0, 1e3] {
-            let y = wrap_pi(x);
-            assert!(y > -PI && y <= PI, "{x} -> {y}");
-            assert!(((x - y) / TAU - ((x - y) / TAU).round()).abs() < 1e-9);
-        }
     }
 }

@@ -206,12 +206,11 @@ impl System {
                     q_f_w: x.q_f.map_or(m.q_var, |q| q[k]),
                     phi: phi[k],
                     i_a: i_new,
+                    psi_f_rad: x.psi_f.map_or(psi_now, |p| p[k]),
+                    psi_valid: true,
                     ..DgState::default()
                 },
-                psi_f_rad: x.psi_f.map_or(psi_now, |p| p[k]),
-                psi_valid: true,
                 p_last_w: m.p_w,
-                psi_last_rad: psi_now,
             };
             let r = law.rates(&curves, &st, &m);
             f[k] = r.f_hz;

@@ -2,7 +2,7 @@
 //! f64, the outputs stay finite and in range. (Kept here, not in `controller/`, so that the
 //! core has no dev-dependency that rustc 1.63 cannot build.)
 
-use controller::{Curves, DgController, Measurement, Params, Scheme};
+use controller::{Curves, DgController, Measurement, Params, PhaseRate, Scheme};
 use proptest::prelude::*;
 
 const I_A: [f64; 3] = [1.0, 10.0, 20.0];
@@ -25,6 +25,7 @@ fn params(index: usize) -> Params<f64> {
         i_min_a: 0.5,
         phi_min: 1e-3,
         scheme: Scheme::Optimal,
+        phase_rate: PhaseRate::off(),
     }
 }
 
@@ -47,13 +48,19 @@ fn any_f64() -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    /// Whatever the measurements, the outputs stay finite and in range.
+    /// Whatever the measurements, the outputs stay finite and in range, with or without the
+    /// phase-rate term.
     #[test]
-    fn outputs_always_finite_and_in_range(seq in prop::collection::vec((any_f64(), any_f64(), any_f64()), 1..200), dt in 1e-6..0.5f64) {
-        let mut c = DgController::new(params(1), dt, curves(), 0.0).unwrap();
+    fn outputs_always_finite_and_in_range(
+        seq in prop::collection::vec((any_f64(), any_f64(), any_f64()), 1..200),
+        dt in 1e-6..0.5f64,
+        k_psi in prop_oneof![Just(0.0), 0.0..0.999f64],
+        w_psi in 0.1..1e4f64,
+    ) {
+        let par = Params { phase_rate: PhaseRate { k_psi, w_psi_rad_s: w_psi }, ..params(1) };
+        let mut c = DgController::new(par, dt, curves(), 0.0).unwrap();
         let mut c32 = DgController::new(
-            Params { index: 1, v_pcc_v: 110.0f32, f_min_hz: 49.0, f_max_hz: 51.0, h_hz_per_pu: 0.1,
-                     s_base_va: 1000.0, w_c_rad_s: 314.159, i_min_a: 0.5, phi_min: 1e-3, scheme: Scheme::Optimal },
+            par.convert::<f32>(),
             dt as f32, Curves::new(&[1.0f32, 10.0, 20.0], &[10.0f32, 100.0, 1000.0, 20.0, 200.0, 500.0, 30.0, 300.0, 500.0], &[60.0f32, 600.0, 2000.0]).unwrap(), 0.0).unwrap();
         for (i, p, q) in seq {
             let o = c.step(&meas(i, p, q));

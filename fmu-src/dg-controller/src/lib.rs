@@ -49,6 +49,16 @@ pub struct ControllerDefaults {
     pub w_c_rad_s: f64,
     pub i_min_a: f64,
     pub phi_min: f64,
+    /// Phase-rate term (`controller::PhaseRate`): gain, 0 = off (absent in older files).
+    #[serde(default)]
+    pub k_psi: f64,
+    /// Phase-rate term: corner of the angle filter, rad/s.
+    #[serde(default = "default_w_psi")]
+    pub w_psi_rad_s: f64,
+}
+
+fn default_w_psi() -> f64 {
+    controller::PhaseRate::<f64>::off().w_psi_rad_s
 }
 
 impl ControllerDefaults {
@@ -68,6 +78,8 @@ impl ControllerDefaults {
             w_c_rad_s: g.w_c_rad_s,
             i_min_a: cfg.i_min_a(),
             phi_min: g.phi_min,
+            k_psi: g.k_psi,
+            w_psi_rad_s: g.w_psi_rad_s,
         }
     }
 
@@ -102,6 +114,8 @@ pub mod vr {
     pub const FIDELITY: u32 = 10;
     pub const THETA0: u32 = 11;
     pub const TABLE_FILE: u32 = 12;
+    pub const K_PSI: u32 = 13;
+    pub const W_PSI: u32 = 14;
     pub const I: u32 = 20;
     pub const P: u32 = 21;
     pub const Q: u32 = 22;
@@ -155,6 +169,10 @@ pub fn variables(d: &ControllerDefaults) -> Vec<VarDef> {
             .describe("Minimum-current guard: below it phi is evaluated at I_min (start-up, no load)"),
         VarDef::parameter("phi_min", vr::PHI_MIN, real("1", Some(d.phi_min)))
             .describe("Floor of phi in the frequency law h/phi"),
+        VarDef::parameter("k_psi", vr::K_PSI, real("1", Some(d.k_psi)))
+            .describe("Phase-rate term (option, 0 = off, the paper's law): adds k_psi w_psi/(2 pi) wrap(psi - psi_f) Hz to f, psi = atan2(Q, P); in [0, 1); zero in steady state, speeds up synchronisation (0.6 suggested)"),
+        VarDef::parameter("w_psi", vr::W_PSI, real("rad/s", Some(d.w_psi_rad_s)))
+            .describe("Phase-rate term: cut-off of the first-order filter of the power angle psi"),
         VarDef::parameter("scheme", vr::SCHEME, bounded_int(1, 1, 2))
             .describe("1 = optimal economic sharing (the paper's scheme), 2 = proportional sharing by ratings"),
         VarDef::parameter("fidelity", vr::FIDELITY, bounded_int(1, 1, 2))
@@ -246,6 +264,8 @@ struct Parameters {
     w_c: f64,
     i_min_a: f64,
     phi_min: f64,
+    k_psi: f64,
+    w_psi: f64,
     scheme: i32,
     fidelity: i32,
     theta0_rad: f64,
@@ -340,6 +360,10 @@ impl DgControllerFmu {
             i_min_a: p.i_min_a,
             phi_min: p.phi_min,
             scheme,
+            phase_rate: controller::PhaseRate {
+                k_psi: p.k_psi,
+                w_psi_rad_s: p.w_psi,
+            },
         };
         params.validate().map_err(|e| match e {
             controller::LawError::BadParam(name) => {
@@ -401,6 +425,7 @@ fn fmi_name(law_name: &str) -> &str {
         "s_base_va" => "S_base",
         "w_c_rad_s" => "w_c",
         "i_min_a" => "I_min",
+        "w_psi_rad_s" => "w_psi",
         other => other,
     }
 }
@@ -436,6 +461,8 @@ impl Fmi2Model for DgControllerFmu {
             w_c: defaults.w_c_rad_s,
             i_min_a: defaults.i_min_a,
             phi_min: defaults.phi_min,
+            k_psi: defaults.k_psi,
+            w_psi: defaults.w_psi_rad_s,
             scheme: 1,
             fidelity: 1,
             theta0_rad: 0.0,
@@ -484,6 +511,8 @@ impl Fmi2Model for DgControllerFmu {
             vr::W_C => p.w_c,
             vr::I_MIN => p.i_min_a,
             vr::PHI_MIN => p.phi_min,
+            vr::K_PSI => p.k_psi,
+            vr::W_PSI => p.w_psi,
             vr::THETA0 => p.theta0_rad,
             vr::I => self.inputs[0],
             vr::P => self.inputs[1],
@@ -504,7 +533,10 @@ impl Fmi2Model for DgControllerFmu {
     }
 
     fn set_real(&mut self, vr: u32, value: f64, _log: &Logger) -> Result<(), String> {
-        let is_param = matches!(vr, vr::V_PCC..=vr::PHI_MIN | vr::THETA0);
+        let is_param = matches!(
+            vr,
+            vr::V_PCC..=vr::PHI_MIN | vr::THETA0 | vr::K_PSI | vr::W_PSI
+        );
         if is_param && !value.is_finite() {
             return Err(format!("parameter value {value} is not finite"));
         }
@@ -518,6 +550,8 @@ impl Fmi2Model for DgControllerFmu {
             vr::W_C => p.w_c = value,
             vr::I_MIN => p.i_min_a = value,
             vr::PHI_MIN => p.phi_min = value,
+            vr::K_PSI => p.k_psi = value,
+            vr::W_PSI => p.w_psi = value,
             vr::THETA0 => p.theta0_rad = value,
             // Inputs: any value; the law's guards define what NaN/±Inf/absurd values do.
             vr::I => self.inputs[0] = value,
@@ -636,6 +670,8 @@ impl Fmi2Model for DgControllerFmu {
             p.i_min_a,
             p.phi_min,
             p.theta0_rad,
+            p.k_psi,
+            p.w_psi,
         ]);
         w.str(&p.table_file);
         w.f64s(&self.inputs);
@@ -649,8 +685,11 @@ impl Fmi2Model for DgControllerFmu {
             s.q_f_w,
             s.i_a,
             s.phi,
+            s.psi_f_rad,
+            s.psi_err_rad,
         ]);
         w.u32(s.flags);
+        w.bool(s.psi_valid);
         let f = &self.front;
         w.f64s(&[f.v_alpha, f.v_beta, f.i_alpha, f.i_beta]);
         w.u32(self.reported_flags);
@@ -663,7 +702,7 @@ impl Fmi2Model for DgControllerFmu {
         par.scheme = r.i32()?;
         par.fidelity = r.i32()?;
         let v = r.f64s()?;
-        if v.len() != 9 {
+        if v.len() != 11 {
             return Err("parameter block has the wrong length".into());
         }
         [
@@ -676,17 +715,22 @@ impl Fmi2Model for DgControllerFmu {
             par.i_min_a,
             par.phi_min,
             par.theta0_rad,
-        ] = [v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8]];
+            par.k_psi,
+            par.w_psi,
+        ] = [
+            v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10],
+        ];
         par.table_file = r.str()?.to_string();
         let inputs = r.f64s()?;
         let has_law = r.bool()?;
         let dt = r.f64()?;
         let s = r.f64s()?;
         let flags = r.u32()?;
+        let psi_valid = r.bool()?;
         let fe = r.f64s()?;
         let reported = r.u32()?;
         r.finish()?;
-        if inputs.len() != 5 || s.len() != 6 || fe.len() != 4 {
+        if inputs.len() != 5 || s.len() != 8 || fe.len() != 4 {
             return Err("state block has the wrong length".into());
         }
         if !s.iter().chain(&fe).all(|x| x.is_finite()) {
@@ -707,6 +751,9 @@ impl Fmi2Model for DgControllerFmu {
             i_a: s[4],
             phi: s[5],
             flags,
+            psi_f_rad: s[6],
+            psi_err_rad: s[7],
+            psi_valid,
         };
         self.front = FrontEndState {
             v_alpha: fe[0],

@@ -130,7 +130,24 @@ static void misuse(void)
     q.phi_fixed = 1.5f;
     expect(cascade_ctrl_init(&c, &q, i_a, g_w, g_sum_w, CV_K, CV_N_DG, dt), CASCADE_ERR_PARAM,
            "init(phi_fixed 1.5)");
+    q = p;
+    q.k_psi = 1.0f;
+    expect(cascade_ctrl_init(&c, &q, i_a, g_w, g_sum_w, CV_K, CV_N_DG, dt), CASCADE_ERR_PARAM,
+           "init(k_psi 1)");
+    q.k_psi = 0.6f;
+    q.w_psi_rad_s = 0.0f;
+    expect(cascade_ctrl_init(&c, &q, i_a, g_w, g_sum_w, CV_K, CV_N_DG, dt), CASCADE_ERR_PARAM,
+           "init(k_psi 0.6, w_psi 0)");
     expect(cascade_ctrl_step(&c, 1, 1, 1, &out), CASCADE_ERR_NOT_INIT, "step after failed init");
+    /* The phase-rate option: its angle filter is part of the state. */
+    q.w_psi_rad_s = 10.0f;
+    expect(cascade_ctrl_init(&c, &q, i_a, g_w, g_sum_w, CV_K, CV_N_DG, dt), CASCADE_OK,
+           "init(k_psi 0.6, w_psi 10)");
+    expect(cascade_ctrl_step(&c, 5.0f, 300.0f, 300.0f, &out), CASCADE_OK, "step with phase rate");
+    expect(cascade_ctrl_get_state(&c, &st), CASCADE_OK, "get_state with phase rate");
+    expect((int)st.psi_valid, 1, "psi_valid after a step with power");
+    expect(st.psi_f_rad > 0.785f && st.psi_f_rad < 0.786f, 1, "psi_f = atan2(300, 300)");
+    memset(&st, 0, sizeof st);
     /* A good init, then garbage in: outputs stay finite. */
     expect(cascade_ctrl_init(&c, &p, i_a, g_w, g_sum_w, CV_K, CV_N_DG, dt), CASCADE_OK, "init");
     expect(cascade_ctrl_step(&c, f_of(0x7fc00000u), f_of(0x7f800000u), -1e30f, &out), CASCADE_OK,

@@ -13,22 +13,37 @@ pub fn example(name: &str) -> PathBuf {
 /// `cascade-fmu build --config examples/paper.toml --out DIR`, once.
 pub fn paper_fmus() -> &'static Path {
     static DIR: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
-    &DIR.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
-        let out = dir.path().join("fmus");
-        let o = Command::new(env!("CARGO_BIN_EXE_cascade-fmu"))
-            .args(["build", "--config"])
-            .arg(example("paper.toml"))
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "build: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        (dir, out)
-    })
-    .1
+    &DIR.get_or_init(|| build_fmus(&example("paper.toml"))).1
+}
+
+/// `cascade-fmu build --config CONFIG --out DIR` into a fresh temporary directory: the
+/// directory (kept while the first is alive) and the FMUs' folder.
+#[allow(dead_code)]
+pub fn build_fmus(config: &Path) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fmus");
+    let o = Command::new(env!("CARGO_BIN_EXE_cascade-fmu"))
+        .args(["build", "--config"])
+        .arg(config)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "build: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (dir, out)
+}
+
+/// `examples/paper.toml` with `lines` added to its `[grid]` table, written to a temporary file.
+#[allow(dead_code)]
+pub fn paper_config_with(grid_lines: &str) -> tempfile::NamedTempFile {
+    let text = std::fs::read_to_string(example("paper.toml")).unwrap();
+    let text = text.replacen("[grid]\n", &format!("[grid]\n{grid_lines}\n"), 1);
+    assert!(text.contains(grid_lines), "paper.toml has no [grid] line");
+    let mut f = tempfile::Builder::new().suffix(".toml").tempfile().unwrap();
+    std::io::Write::write_all(&mut f, text.as_bytes()).unwrap();
+    f
 }

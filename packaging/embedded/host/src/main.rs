@@ -130,20 +130,7 @@ fn lit(x: f32) -> String {
 }
 
 fn f32_params(cfg: &Config, i: usize) -> Params<f32> {
-    let p = cfg.params(i, false);
-    let c = |x: f64| x as f32;
-    Params {
-        index: p.index,
-        v_pcc_v: c(p.v_pcc_v),
-        f_min_hz: c(p.f_min_hz),
-        f_max_hz: c(p.f_max_hz),
-        h_hz_per_pu: c(p.h_hz_per_pu),
-        s_base_va: c(p.s_base_va),
-        w_c_rad_s: c(p.w_c_rad_s),
-        i_min_a: c(p.i_min_a),
-        phi_min: c(p.phi_min),
-        scheme: controller::Scheme::Optimal,
-    }
+    cfg.params(i, false).convert::<f32>()
 }
 
 fn param_floats(p: &Params<f32>) -> [f32; 8] {
@@ -207,7 +194,8 @@ fn gen(dir: &Path, case: &Case) -> Result<(), String> {
             w,
             "    controller::Params {{ index: {}, v_pcc_v: {}, f_min_hz: {}, f_max_hz: {}, \
              h_hz_per_pu: {}, s_base_va: {}, w_c_rad_s: {}, i_min_a: {}, phi_min: {}, \
-             scheme: controller::Scheme::Optimal }},",
+             scheme: controller::Scheme::Optimal, phase_rate: controller::PhaseRate {{ \
+             k_psi: {}, w_psi_rad_s: {} }} }},",
             p.index,
             lit(p.v_pcc_v),
             lit(p.f_min_hz),
@@ -216,7 +204,9 @@ fn gen(dir: &Path, case: &Case) -> Result<(), String> {
             lit(p.s_base_va),
             lit(p.w_c_rad_s),
             lit(p.i_min_a),
-            lit(p.phi_min)
+            lit(p.phi_min),
+            lit(p.phase_rate.k_psi),
+            lit(p.phase_rate.w_psi_rad_s)
         )
         .unwrap();
     }
