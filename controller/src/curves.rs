@@ -198,7 +198,52 @@ impl<'a, R: Real> Curves<'a, R> {
     }
 
     /// The share `φ_j(I) = g_j(I) / Σ_k g_k(I)` ∈ `[0, 1]`; `j` out of range gives 0.
+    ///
+    /// The interpolation of [`g`](Self::g) and [`g_sum`](Self::g_sum) in one pass over the
+    /// breakpoints, DG `j`'s row and the sums zipped together (no index arithmetic, no bounds
+    /// checks: this is what the control step pays for). Beyond the table the shares are those
+    /// of the last breakpoint.
     pub fn phi(&self, j: usize, i: R) -> R {
+        self.phi_and_above(j, i).0
+    }
+
+    /// [`phi`](Self::phi), and whether `i` lies above the last breakpoint (the control law's
+    /// `ABOVE_TABLE` flag), found in the same pass.
+    #[inline]
+    pub fn phi_and_above(&self, j: usize, i: R) -> (R, bool) {
+        let x = self.i_a;
+        let k = x.len();
+        if j >= self.n || k > LINEAR_SEARCH_MAX {
+            return (self.phi_by_locate(j, i), i > self.i_last_a());
+        }
+        let row = match self.g_w.get(j * k..) {
+            Some(r) => r,
+            None => return (R::ZERO, false),
+        };
+        let ratio = |g: R, sum: R| (g / sum).clamp_to(R::ZERO, R::ONE);
+        let mut points = x.iter().zip(row).zip(self.g_sum_w);
+        let (mut x0, mut g0, mut s0) = match points.next() {
+            Some(((&a, &g), &sm)) => (a, g, sm),
+            None => return (R::ZERO, false),
+        };
+        // NaN lands here too, as in `locate`.
+        let above_first = i > x0;
+        if !above_first {
+            return (ratio(g0, s0), false);
+        }
+        for ((&x1, &g1), &s1) in points {
+            if i < x1 {
+                let w = (i - x0) / (x1 - x0);
+                return (ratio(g0 + w * (g1 - g0), s0 + w * (s1 - s0)), false);
+            }
+            (x0, g0, s0) = (x1, g1, s1);
+        }
+        // At the last breakpoint itself, as beyond it: its shares.
+        (ratio(g0, s0), i > x0)
+    }
+
+    /// [`phi`](Self::phi) through [`locate`](Self::locate): long tables (bisection).
+    fn phi_by_locate(&self, j: usize, i: R) -> R {
         if j >= self.n {
             return R::ZERO;
         }

@@ -375,7 +375,7 @@ impl<R: Real> DgLaw<R> {
 
     /// The share `φ_i` the law uses at the measured current `i_a` (guards applied), and the
     /// current flags it raised.
-    #[inline]
+    #[inline(always)]
     pub fn share(&self, curves: &Curves<R>, i_a: R) -> (R, u32) {
         let p = &self.params;
         let mut flags = 0;
@@ -385,13 +385,13 @@ impl<R: Real> DgLaw<R> {
         } else {
             i_a
         };
-        if i_eval > curves.i_last_a() {
+        let (phi, above) = match p.scheme {
+            Scheme::Optimal => curves.phi_and_above(p.index, i_eval),
+            Scheme::Proportional { phi } => (phi, i_eval > curves.i_last_a()),
+        };
+        if above {
             flags |= Flags::ABOVE_TABLE;
         }
-        let phi = match p.scheme {
-            Scheme::Optimal => curves.phi(p.index, i_eval),
-            Scheme::Proportional { phi } => phi,
-        };
         (phi, flags)
     }
 
@@ -431,8 +431,9 @@ impl<R: Real> DgLaw<R> {
     #[inline]
     fn clean_power(x: R, held: R, flags: &mut u32) -> R {
         let lim = R::from_f64(MEAS_LIMIT_W);
-        // The common case in one comparison (false for NaN and ±Inf).
-        if x.abs() <= lim {
+        // The common case in one comparison of the square (false for NaN and ±Inf; a square
+        // that overflows takes the clamping path).
+        if x * x <= lim * lim {
             x
         } else if !x.is_finite() {
             *flags |= Flags::BAD_POWER;
@@ -476,16 +477,23 @@ impl<R: Real> DgLaw<R> {
     ) -> Output<R> {
         let p = &self.params;
         // A restored state might hold garbage; never let it propagate. One test on the sum
-        // covers the common case (any NaN or ±Inf makes it non-finite).
-        let sum = st.p_f_w + st.q_f_w + st.theta_lo_turns + st.i_a + st.psi_f_rad + st.psi_err_rad;
-        if !(sum.is_finite() && st.i_a >= R::ZERO) {
+        // covers the common case (any NaN or ±Inf makes it non-finite); a negative held
+        // current only matters when it is not replaced below, a non-finite phase or phase
+        // compensation is reset where the phase advances, and the phase-rate term's filtered
+        // angle is checked where it is used.
+        let sum = st.p_f_w + st.q_f_w + st.i_a + st.psi_err_rad;
+        if !sum.is_finite() {
             st.sanitize();
         }
         let mut flags = 0;
-        if m.i_rms_a.is_finite() && m.i_rms_a >= R::ZERO {
+        if m.i_rms_a >= R::ZERO && m.i_rms_a.is_finite() {
             st.i_a = m.i_rms_a;
         } else {
             flags |= Flags::BAD_CURRENT;
+            let held_ok = st.i_a >= R::ZERO; // false for NaN too
+            if !held_ok {
+                st.i_a = R::ZERO;
+            }
         }
         let (phi, share_flags) = self.share(curves, st.i_a);
         flags |= share_flags;
@@ -525,12 +533,15 @@ impl<R: Real> DgLaw<R> {
         st.theta_lo_turns = lo;
         st.phi = phi;
         st.flags = flags;
-        self.output_with(st, gain, phi_flag, bias_hz)
+        self.output_with(st, gain, phi_flag, bias_hz, true)
     }
 
     /// Advances the angle filter of the phase-rate term over one step with the (cleaned)
     /// powers held, and returns the term's mean over the step, Hz.
     fn psi_step(&self, st: &mut DgState<R>, p_w: R, q_var: R) -> R {
+        if !(st.psi_f_rad + st.psi_err_rad).is_finite() {
+            st.sanitize();
+        }
         // The powers are cleaned (finite, at most MEAS_LIMIT_W): the sum is finite in f32 too.
         if p_w * p_w + q_var * q_var <= self.psi_s2_min {
             st.psi_valid = false;
@@ -569,17 +580,18 @@ impl<R: Real> DgLaw<R> {
     /// The outputs that belong to a state (they depend on the state only: no feed-through).
     pub fn output(&self, st: &DgState<R>) -> Output<R> {
         let (gain, phi_flag) = self.gain(st.phi);
-        self.output_with(st, gain, phi_flag, None)
+        self.output_with(st, gain, phi_flag, None, false)
     }
 
     /// [`output`](Self::output) with a further frequency term `bias_hz` added before the
     /// clamp (see [`step_with_bias`](Self::step_with_bias)).
     pub fn output_with_bias(&self, st: &DgState<R>, bias_hz: R) -> Output<R> {
         let (gain, phi_flag) = self.gain(st.phi);
-        self.output_with(st, gain, phi_flag, Some(bias_hz))
+        self.output_with(st, gain, phi_flag, Some(bias_hz), false)
     }
 
-    /// [`output`](Self::output) with `gain(st.phi)` already known.
+    /// [`output`](Self::output) with `gain(st.phi)` already known; `reduced`: the phase is
+    /// known to be in `[0, 1]` (just after a step).
     #[inline(always)]
     fn output_with(
         &self,
@@ -587,12 +599,11 @@ impl<R: Real> DgLaw<R> {
         gain: R,
         phi_flag: u32,
         bias_hz: Option<R>,
+        reduced: bool,
     ) -> Output<R> {
         let p = &self.params;
-        let mut f_raw = p.f_min_hz + gain * st.p_f_w;
-        if self.psi_gain_hz_per_rad != R::ZERO {
-            f_raw += self.psi_gain_hz_per_rad * st.psi_err_rad;
-        }
+        // Zero without the phase-rate term (psi_err_rad is finite: checked in `step`).
+        let mut f_raw = p.f_min_hz + gain * st.p_f_w + self.psi_gain_hz_per_rad * st.psi_err_rad;
         if let Some(b) = bias_hz {
             f_raw += b;
         }
@@ -604,7 +615,11 @@ impl<R: Real> DgLaw<R> {
         }
         let f = f_raw.clamp_to(p.f_min_hz, p.f_max_hz);
         let v = st.phi * p.v_pcc_v;
-        let (s, c) = st.theta_turns.sin_cos_turns();
+        let (s, c) = if reduced {
+            st.theta_turns.sin_cos_turns_reduced()
+        } else {
+            st.theta_turns.sin_cos_turns()
+        };
         Output {
             f_hz: f,
             omega_rad_s: R::TWO_PI * f,

@@ -36,6 +36,13 @@ pub trait Real:
     /// `(sin 2πx, cos 2πx)` for `x` in turns. `f32` uses a polynomial on an octant (no libm
     /// call, absolute error below 3e-7, a few dozen instructions); `f64` uses libm.
     fn sin_cos_turns(self) -> (Self, Self);
+    /// [`sin_cos_turns`](Self::sin_cos_turns) for `x` in `[0, 1]` (the law's phase after a
+    /// step), the same values there without the range reduction; for other `x` the result is
+    /// finite (for finite `x`) but not accurate.
+    #[inline]
+    fn sin_cos_turns_reduced(self) -> (Self, Self) {
+        self.sin_cos_turns()
+    }
     /// The angle of the point `(x, self)` in rad, in `[−π, π]` (libm; used only by the optional
     /// phase-rate term).
     fn atan2(self, x: Self) -> Self;
@@ -134,8 +141,11 @@ impl Real for f32 {
         self as f64
     }
     #[inline]
+    #[allow(clippy::eq_op)] // x − x is the point: 0 for finite x, NaN otherwise
     fn is_finite(self) -> bool {
-        f32::is_finite(self)
+        // x − x is +0 for every finite x and NaN for ±Inf and NaN: one subtraction and one
+        // compare on the FPU, where `f32::is_finite` moves the bits to an integer register.
+        self - self == 0.0
     }
     #[inline]
     fn abs(self) -> Self {
@@ -143,7 +153,7 @@ impl Real for f32 {
     }
     #[inline]
     fn floor(self) -> Self {
-        libm::floorf(self)
+        floor_f32(self)
     }
     #[inline]
     fn sqrt(self) -> Self {
@@ -155,7 +165,15 @@ impl Real for f32 {
     }
     #[inline]
     fn sin_cos_turns(self) -> (Self, Self) {
-        sin_cos_turns_f32(self)
+        if (0.0..1.0).contains(&self) {
+            sin_cos_octant_f32(self)
+        } else {
+            sin_cos_turns_f32(self)
+        }
+    }
+    #[inline]
+    fn sin_cos_turns_reduced(self) -> (Self, Self) {
+        sin_cos_octant_f32(self)
     }
     #[inline]
     fn atan2(self, x: Self) -> Self {
@@ -180,37 +198,35 @@ fn floor_f32(x: f32) -> f32 {
     }
 }
 
-/// `(sin 2πx, cos 2πx)` in single precision without a libm call: reduce to
-/// `y ∈ [−1/8, 1/8]` turns and the quadrant, then Taylor polynomials of `sin` up to `a⁹` and
-/// `cos` up to `a¹⁰` in `a = 2πy ∈ [−π/4, π/4]` (truncation error below 2.5e-8).
+/// `(sin 2πx, cos 2πx)` in single precision without a libm call, for any `x`: reduced to
+/// `r = x − round(x) ∈ [−1/2, 1/2]`, then [`sin_cos_octant_f32`].
 fn sin_cos_turns_f32(x: f32) -> (f32, f32) {
     if !x.is_finite() {
         return (f32::NAN, f32::NAN);
     }
-    // r in [-1/2, 1/2]: x - round(x), exact for |x| < 2^23. For x + 1/2 in [0, 2^23) (the law's
-    // phase is in [0, 1)) the float→int conversion truncates, i.e. floors: one VCVT on the
-    // Cortex-M4F, whose FPU has no rounding instruction.
-    let y = x + 0.5;
-    let r = if (0.0..8_388_608.0).contains(&y) {
-        x - (y as i32) as f32
-    } else {
-        x - floor_f32(y)
-    };
-    // Quadrant -2..=2: 4r + 5/2 is in [1/2, 9/2], positive, so truncation floors it.
-    let q4 = ((4.0 * r + 2.5) as i32 - 2) as f32;
-    let y = r - 0.25 * q4;
+    // x − floor(x) in [0, 1]: exact for |x| < 2^23 (x is an integer beyond).
+    sin_cos_octant_f32(x - floor_f32(x))
+}
+
+/// `(sin 2πx, cos 2πx)` for `x ∈ [−1/8, 9/8)`: split `x` into a quadrant `q` and
+/// `y ∈ [−1/8, 1/8]` turns, evaluate minimax polynomials of `sin` (degree 7) and `cos`
+/// (degree 8) in `a = 2πy ∈ [−π/4, π/4]` (the classic single-precision coefficients of
+/// Cephes' `sinf`/`cosf`, truncation error below 1e-8 there), then rotate by `q·π/2`. Finite
+/// but inaccurate for finite `x` outside that range.
+#[inline]
+fn sin_cos_octant_f32(x: f32) -> (f32, f32) {
+    // For x ≥ −1/8, 4x + 1/2 ≥ 0 and the float→int conversion (one VCVT on the Cortex-M4F,
+    // whose FPU has no rounding instruction) truncates, i.e. rounds 4x to the nearest
+    // quadrant q. (It saturates for huge x and gives 0 for NaN: never undefined.)
+    let q = (4.0 * x + 0.5) as i32;
+    let y = x - 0.25 * q as f32;
     let a = core::f32::consts::TAU * y;
     let a2 = a * a;
-    let s = a
-        * (1.0
-            + a2 * (-1.0 / 6.0
-                + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0 + a2 * (1.0 / 362_880.0)))));
-    let c = 1.0
-        + a2 * (-0.5
-            + a2 * (1.0 / 24.0
-                + a2 * (-1.0 / 720.0 + a2 * (1.0 / 40_320.0 + a2 * (-1.0 / 3_628_800.0)))));
+    let s = a + a * a2 * (-1.666_665_5e-1 + a2 * (8.332_161e-3 + a2 * (-1.951_529_6e-4)));
+    let c =
+        1.0 - 0.5 * a2 + a2 * a2 * (4.166_664_6e-2 + a2 * (-1.388_731_6e-3 + a2 * 2.443_315_7e-5));
     // Rotate by the quadrant: sin(a + qπ/2), cos(a + qπ/2).
-    match q4 as i32 & 3 {
+    match q & 3 {
         0 => (s, c),
         1 => (c, -s),
         2 => (-s, -c),
@@ -220,6 +236,7 @@ fn sin_cos_turns_f32(x: f32) -> (f32, f32) {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
 
     #[test]
@@ -233,6 +250,7 @@ mod tests {
             let (se, ce) = libm::sincos(core::f64::consts::TAU * (xr - libm::round(xr)));
             worst = worst.max((s as f64 - se).abs()).max((c as f64 - ce).abs());
         }
+        std::eprintln!("f32 sin/cos: worst absolute error {worst:e}");
         assert!(worst < 3e-7, "worst error {worst}");
     }
 

@@ -7,6 +7,7 @@
 # C ABI (controller-ffi) from C on the host and on the target; guards against panicking paths.
 #
 #   bash packaging/embedded/check.sh
+#   EMB_QUICK=1 bash packaging/embedded/check.sh   # build, run, compare, count only
 #
 # Installs what it needs (apt, idempotent; CI runs it as root). Progress and the detailed
 # report go to stderr (the report also to packaging/embedded/target/report.txt); stdout gets
@@ -94,6 +95,7 @@ guarded_build() { # DIR LOGNAME
   local dir=$1 name=$2 out bin
   out=$(emb_target_out)
   bin=$(sed -n 's/^name = "\(.*\)"$/\1/p' "$dir/Cargo.toml" | head -n 1)
+  rm -f "$emb_target/$name-panics.txt" # a list from an earlier run must not be reported
   if CASCADE_VECTOR_DIR="$vec" emb_build_target "$dir" >"$emb_target/$name-strict.log" 2>&1; then
     echo "$out/$bin"
     return 0
@@ -175,6 +177,12 @@ set -e
 [ -n "$summary" ] || fail "comparison failed (see $report)"
 identical=yes
 [ $rc = 0 ] || identical=no
+if [ -n "${EMB_QUICK:-}" ]; then
+  # For working on the core: the build, the qemu run, the comparison and the count only.
+  step "EMB_QUICK set: stopping after the comparison (no C ABI, no self-tests)"
+  echo "$summary"
+  exit $rc
+fi
 
 step "format and lints of the new crates (rustup toolchain)"
 for m in host firmware; do
