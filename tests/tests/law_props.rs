@@ -76,3 +76,43 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    /// The step's one-pass share lookup equals the interpolation of `g` and `g_sum`, and its
+    /// beyond-the-table flag is `I > I_last`, for random tables and currents (in and out of
+    /// range, NaN), in f64 and f32.
+    #[test]
+    fn one_pass_share_equals_the_interpolants(
+        steps in prop::collection::vec(0.01..10.0f64, 2..16),
+        rows in prop::collection::vec(prop::collection::vec(0.0..1e3f64, 16), 1..5),
+        i in prop_oneof![-1.0..200.0f64, Just(f64::NAN), Just(0.0)],
+        j in 0usize..6,
+    ) {
+        let k = steps.len();
+        let x: Vec<f64> = steps.iter().scan(0.0, |acc, d| { *acc += d; Some(*acc) }).collect();
+        let g: Vec<f64> = rows.iter().flat_map(|r| r[..k].iter().map(|v| v + 1.0)).collect();
+        let sums: Vec<f64> = (0..k).map(|kk| rows.iter().map(|r| r[kk] + 1.0).sum()).collect();
+        let c = Curves::new(&x, &g, &sums).unwrap();
+        let (phi, above) = c.phi_and_above(j, i);
+        if j >= rows.len() {
+            prop_assert_eq!(phi, 0.0);
+        } else {
+            let want = (c.g(j, i) / c.g_sum(i)).clamp(0.0, 1.0);
+            prop_assert!((phi - want).abs() <= 1e-12, "{} vs {}", phi, want);
+        }
+        prop_assert_eq!(above, i > x[k - 1]);
+        let (x32, g32, s32): (Vec<f32>, Vec<f32>, Vec<f32>) = (
+            x.iter().map(|&v| v as f32).collect(),
+            g.iter().map(|&v| v as f32).collect(),
+            sums.iter().map(|&v| v as f32).collect(),
+        );
+        if let Ok(c32) = Curves::new(&x32, &g32, &s32) {
+            let (phi32, above32) = c32.phi_and_above(j, i as f32);
+            if j < rows.len() {
+                let want = (c32.g(j, i as f32) / c32.g_sum(i as f32)).clamp(0.0, 1.0);
+                prop_assert!((phi32 - want).abs() <= 1e-6, "{} vs {}", phi32, want);
+            }
+            prop_assert_eq!(above32, (i as f32) > x32[k - 1]);
+        }
+    }
+}
