@@ -1,6 +1,7 @@
 //! The library behind the `cascade-fmu` command line: FMU archives ([`fmu`]), co-simulation
 //! of the packaged FMUs ([`cosim`]), native runs and the demo ([`simulate`]), figures
-//! ([`plots`]) and replaying measurements through one DG's law ([`replay`]).
+//! ([`plots`]), replaying measurements through one DG's law ([`replay`]) and grids of
+//! scenarios run in parallel ([`sweep`]).
 
 pub mod bench;
 pub mod cosim;
@@ -9,6 +10,7 @@ pub mod plots;
 pub mod replay;
 pub mod simulate;
 pub mod ssp;
+pub mod sweep;
 
 /// Writes one line to standard output; a closed pipe (`cascade-fmu … | head`) ends the
 /// program quietly with status 0 instead of a panic.

@@ -8,7 +8,7 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use packaging::{cosim, fmu, replay, say, simulate};
+use packaging::{cosim, fmu, replay, say, simulate, sweep};
 
 #[derive(Parser)]
 #[command(
@@ -134,6 +134,46 @@ enum Command {
         #[arg(long)]
         fmus: Option<PathBuf>,
     },
+    /// A grid of scenarios (loads x h x w_c x cost sets), each one constant load simulated
+    /// natively, in parallel: OUT/sweep.csv (one row per scenario), OUT/sweep_summary.svg,
+    /// OUT/plan.json and OUT/tables/ (the same scenarios as FMU parameter values).
+    Sweep {
+        #[arg(long)]
+        config: PathBuf,
+        /// Loads, comma-separated: P or P:Q (W, var; the series R-L load drawing it at the
+        /// rated voltage), or Rohm (a resistance), e.g. 683:185,1350:366 or 18ohm,12ohm.
+        #[arg(long)]
+        load: String,
+        /// Frequency gains h (Hz/p.u.), comma-separated (default: the configuration's).
+        #[arg(long)]
+        h: Option<String>,
+        /// Filter cut-offs w_c (rad/s), comma-separated; `100pi` is 100π (default: the
+        /// configuration's).
+        #[arg(long = "w-c")]
+        w_c: Option<String>,
+        /// Cost sets, comma-separated: TOML files `cost = [{ a = .. }, ..]` (one per DG), or
+        /// `config` for the configuration's own (default: config).
+        #[arg(long)]
+        costs: Option<String>,
+        /// Length of every run, s.
+        #[arg(long, default_value_t = 10.0)]
+        t_end: f64,
+        /// Step, s (default 1/12800 s, as a scenario's).
+        #[arg(long, default_value_t = 1.0 / 12_800.0)]
+        dt: f64,
+        #[arg(long, value_enum, default_value = "optimal")]
+        scheme: SchemeArg,
+        #[arg(long, value_enum, default_value = "phasor")]
+        fidelity: FidelityArg,
+        /// Threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Write only plan.json and tables/ (the scenarios for another master), run nothing.
+        #[arg(long)]
+        plan_only: bool,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// The dispatch table g_i(I) the controllers use, as JSON.
     Table {
         #[arg(long)]
@@ -249,8 +289,81 @@ fn table(config: &Path, out: Option<&Path>) -> Result<(), Failure> {
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    config: &Path,
+    load: &str,
+    h: Option<&str>,
+    w_c: Option<&str>,
+    costs: Option<&str>,
+    opts: sweep::RunOptions,
+    jobs: Option<usize>,
+    plan_only: bool,
+    out: &Path,
+) -> Result<(), Failure> {
+    let cfg = load_config(config)?;
+    let grid = sweep::Grid {
+        loads: sweep::parse_loads(load)?,
+        h: h.map_or(Ok(vec![]), |s| sweep::parse_numbers(s, "--h"))?,
+        w_c: w_c.map_or(Ok(vec![]), |s| sweep::parse_numbers(s, "--w-c"))?,
+        costs: costs.map_or(Ok(vec![]), sweep::parse_cost_sets)?,
+    };
+    if !(opts.t_end_s.is_finite() && opts.t_end_s > 0.0) {
+        return Err(Failure(format!("--t-end {} must be > 0", opts.t_end_s)));
+    }
+    if !(opts.dt_s.is_finite() && opts.dt_s > 0.0 && opts.dt_s <= opts.t_end_s) {
+        return Err(Failure(format!("--dt {} must be in (0, t_end]", opts.dt_s)));
+    }
+    let points = sweep::expand(&cfg, &grid, &opts)?;
+    let rows = if plan_only {
+        None
+    } else {
+        let jobs = jobs
+            .or_else(|| std::thread::available_parallelism().ok().map(|n| n.get()))
+            .unwrap_or(1);
+        let pb = simulate::progress_bar(&format!("sweep, {jobs} threads"));
+        pb.set_length(points.len() as u64);
+        let r = sweep::run_all(&points, &opts, jobs, &|done| pb.set_position(done as u64));
+        pb.finish_and_clear();
+        Some(r?)
+    };
+    for p in sweep::write(out, &points, &opts, rows.as_deref())? {
+        say!("{}", p.display());
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
+        Command::Sweep {
+            config,
+            load,
+            h,
+            w_c,
+            costs,
+            t_end,
+            dt,
+            scheme,
+            fidelity,
+            jobs,
+            plan_only,
+            out,
+        } => sweep(
+            &config,
+            &load,
+            h.as_deref(),
+            w_c.as_deref(),
+            costs.as_deref(),
+            sweep::RunOptions {
+                t_end_s: t_end,
+                dt_s: dt,
+                scheme: scheme.kind(),
+                fidelity: fidelity.kind(),
+            },
+            jobs,
+            plan_only,
+            &out,
+        ),
         Command::Dispatch { config, load, json } => dispatch(&config, load, json),
         Command::Table { config, out } => table(&config, out.as_deref()),
         Command::Docs { config, out } => {

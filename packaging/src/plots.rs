@@ -46,8 +46,13 @@ fn range(series: &[(String, Vec<(f64, f64)>)]) -> ((f64, f64), (f64, f64)) {
     ((x.0, x.1), (y.0 - pad, y.1 + pad))
 }
 
-/// Draws panels stacked vertically into one SVG file.
+/// Draws panels stacked vertically into one SVG file, against time.
 pub fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
+    draw_xy(path, title, "t (s)", panels)
+}
+
+/// As [`draw`], with `x_label` on the x axes; series of a single point show as a dot.
+pub fn draw_xy(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<(), String> {
     let h = 40 + 260 * panels.len() as u32;
     let root = SVGBackend::new(path, (900, h)).into_drawing_area();
     let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
@@ -66,7 +71,7 @@ pub fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
             .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
-            .x_desc("t (s)")
+            .x_desc(x_label)
             .y_desc(p.y_label.as_str())
             .draw()
             .map_err(|e| err(&e))?;
@@ -79,6 +84,11 @@ pub fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
                 });
+            if pts.len() == 1 {
+                chart
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
+                    .map_err(|e| err(&e))?;
+            }
         }
         if p.series.len() > 1 {
             chart
