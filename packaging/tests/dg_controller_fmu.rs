@@ -234,3 +234,39 @@ fn instances_independent_states_and_reset_reproduce() {
     a.exit_initialization_mode().unwrap();
     assert_eq!(run(&a, &fmu, 0.0, 200, 5.0), ra);
 }
+
+#[test]
+fn table_file_applies_to_the_outputs_of_initialization_mode() {
+    // A master reads V_ref and phi in initialization mode to initialise the network: they
+    // must come from the table named by table_file, not from resources/. Equal costs: 1/3.
+    let mut cfg = paper_config();
+    for d in &mut cfg.dg {
+        d.cost = cfg_cost_equal();
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let table = dir.path().join("equal.json");
+    std::fs::write(&table, cfg.table().unwrap().to_json()).unwrap();
+    let fmu = open();
+    let phi = fmu.real_vr("phi").unwrap();
+    for (file, equal) in [(table.to_str().unwrap(), true), ("", false)] {
+        let inst = fmu.instantiate("DG2", false, false).unwrap();
+        inst.set_integer(&[fmu.integer_vr("dg_index").unwrap()], &[2])
+            .unwrap();
+        inst.set_string(&[fmu.string_vr("table_file").unwrap()], &[file])
+            .unwrap();
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        let in_init = inst.get_real(&[phi]).unwrap()[0];
+        inst.exit_initialization_mode().unwrap();
+        let after = inst.get_real(&[phi]).unwrap()[0];
+        assert_eq!(in_init, after, "table_file {file:?}");
+        assert_eq!((in_init - 1.0 / 3.0).abs() < 1e-12, equal, "{in_init}");
+    }
+}
+
+fn cfg_cost_equal() -> design::config::CostSpec {
+    design::config::CostSpec {
+        a: Some(0.15),
+        ..Default::default()
+    }
+}

@@ -3,10 +3,13 @@
 import os
 import pathlib
 import subprocess
+import sys
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+# The Python master and sweep of examples/python, which the tests use as a user would.
+sys.path.insert(0, str(ROOT / "examples" / "python"))
 CLI = ROOT / "target" / "release" / "cascade-fmu"
 
 

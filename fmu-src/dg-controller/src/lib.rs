@@ -577,6 +577,13 @@ impl Fmi2Model for DgControllerFmu {
         match vr {
             vr::TABLE_FILE => {
                 self.par.table_file = value.to_string();
+                // Provisional outputs (readable in initialization mode, e.g. V_ref, phi)
+                // with the table named; one that cannot be read is reported by
+                // fmi2ExitInitializationMode.
+                if self.load_override_table().is_ok() {
+                    let dt = self.law.map_or(1.0 / 12_800.0, |l| l.dt_s());
+                    let _ = self.build_law(dt, true);
+                }
                 Ok(())
             }
             _ => Err(format!("String variable {vr} cannot be set")),
