@@ -11,13 +11,19 @@ pub struct Panel {
     pub series: Vec<(String, Vec<(f64, f64)>)>,
 }
 
-const COLOURS: [RGBColor; 6] = [
+const COLOURS: [RGBColor; 12] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(0, 0, 128),
+    RGBColor(0, 128, 128),
 ];
 
 fn range(series: &[(String, Vec<(f64, f64)>)]) -> ((f64, f64), (f64, f64)) {
@@ -48,17 +54,43 @@ fn range(series: &[(String, Vec<(f64, f64)>)]) -> ((f64, f64), (f64, f64)) {
 
 /// Draws panels stacked vertically into one SVG file, against time.
 pub fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
-    draw_xy(path, title, "t (s)", panels)
+    render(path, title, "t (s)", panels, false)
 }
 
-/// As [`draw`], with `x_label` on the x axes; series of a single point show as a dot.
+/// As [`draw`], with `x_label` on the x axes and one legend beside the panels for series
+/// named alike in every panel; a series of a single point shows as a dot.
 pub fn draw_xy(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<(), String> {
+    render(path, title, x_label, panels, true)
+}
+
+fn render(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[Panel],
+    side_legend: bool,
+) -> Result<(), String> {
     let h = 40 + 260 * panels.len() as u32;
-    let root = SVGBackend::new(path, (900, h)).into_drawing_area();
+    let legend_w = if side_legend { 300 } else { 0 };
+    let root = SVGBackend::new(path, (900 + legend_w, h)).into_drawing_area();
     let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (top, body) = root.split_vertically(40);
     top.titled(title, ("sans-serif", 20)).map_err(|e| err(&e))?;
+    let (body, legend) = body.split_horizontally(900);
+    if side_legend {
+        let names = panels.first().map_or(&[][..], |p| &p.series[..]);
+        for (k, (name, _)) in names.iter().enumerate() {
+            let c = COLOURS[k % COLOURS.len()];
+            let y = 30 + 20 * k as i32;
+            legend
+                .draw(&PathElement::new(vec![(8, y), (30, y)], c.stroke_width(3)))
+                .map_err(|e| err(&e))?;
+            legend
+                .draw(&Text::new(name.as_str(), (36, y - 7), ("sans-serif", 13)))
+                .map_err(|e| err(&e))?;
+        }
+    }
     let areas = body.split_evenly((panels.len(), 1));
     for (area, p) in areas.iter().zip(panels) {
         let ((x0, x1), (y0, y1)) = range(&p.series);
@@ -90,7 +122,7 @@ pub fn draw_xy(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Res
                     .map_err(|e| err(&e))?;
             }
         }
-        if p.series.len() > 1 {
+        if p.series.len() > 1 && !side_legend {
             chart
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.8))

@@ -511,9 +511,30 @@ pub fn tables(points: &[Point]) -> Result<Vec<(String, String)>, String> {
 
 /// The summary plots: against the delivered load, one series per (h, w_c, cost set).
 pub fn plot_files(rows: &[Row]) -> Vec<(String, String, Vec<Panel>)> {
+    // Series labels name only what the grid varies.
+    let varies = |f: &dyn Fn(&Row) -> String| rows.iter().any(|r| f(r) != f(&rows[0]));
+    let (vh, vw, vc) = (
+        varies(&|r| r.h.to_string()),
+        varies(&|r| r.w_c.to_string()),
+        varies(&|r| r.costs.clone()),
+    );
     let mut groups: Vec<(String, Vec<&Row>)> = Vec::new();
     for r in rows {
-        let key = format!("h={}, w_c={:.1}, {}", r.h, r.w_c, r.costs);
+        let mut parts = Vec::new();
+        if vh {
+            parts.push(format!("h = {}", r.h));
+        }
+        if vw {
+            parts.push(format!("w_c = {:.1} rad/s", r.w_c));
+        }
+        if vc {
+            parts.push(format!("costs = {}", r.costs));
+        }
+        let key = if parts.is_empty() {
+            "all scenarios".to_string()
+        } else {
+            parts.join(", ")
+        };
         match groups.iter_mut().find(|(k, _)| *k == key) {
             Some((_, v)) => v.push(r),
             None => groups.push((key, vec![r])),
@@ -599,4 +620,38 @@ pub fn write(
         }
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn numbers_with_pi() {
+        assert_eq!(
+            parse_numbers("0.3, 100pi,pi", "--x").unwrap(),
+            vec![0.3, 100.0 * PI, PI]
+        );
+        for bad in ["", "1,,2", "abc", "0", "-1", "inf", "2pie"] {
+            let e = parse_numbers(bad, "--x").unwrap_err();
+            assert!(e.starts_with("--x: "), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn loads_as_power_or_resistance() {
+        let l = parse_loads("683:185, 1000,18ohm").unwrap();
+        let s: Vec<_> = l.iter().map(|x| (x.spec.p_w, x.spec.q_var, x.spec.r_ohm)).collect();
+        assert_eq!(
+            s,
+            vec![
+                (Some(683.0), Some(185.0), None),
+                (Some(1000.0), None, None),
+                (None, None, Some(18.0))
+            ]
+        );
+        assert_eq!(l[0].label, "683:185");
+        assert!(parse_loads("1:2:3").is_err());
+    }
 }
