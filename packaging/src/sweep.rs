@@ -642,7 +642,10 @@ mod tests {
     #[test]
     fn loads_as_power_or_resistance() {
         let l = parse_loads("683:185, 1000,18ohm").unwrap();
-        let s: Vec<_> = l.iter().map(|x| (x.spec.p_w, x.spec.q_var, x.spec.r_ohm)).collect();
+        let s: Vec<_> = l
+            .iter()
+            .map(|x| (x.spec.p_w, x.spec.q_var, x.spec.r_ohm))
+            .collect();
         assert_eq!(
             s,
             vec![
