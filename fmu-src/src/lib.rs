@@ -100,9 +100,9 @@
 //! ## Instantiation
 //!
 //! `fmi2Instantiate` returns NULL, logging why where it can, for: NULL `functions` (no logger to
-//! use), NULL or empty `instanceName`, `fmuType` ≠ `fmi2CoSimulation`, NULL or non-matching GUID
-//! (compared with [`Fmi2Model::expected_guid`]), a model that rejects its arguments (e.g. its
-//! resource directory), an invalid variable table, and a panic. A NULL `logger` is tolerated
+//! use), a NULL, empty or all-white-space `instanceName`, `fmuType` ≠ `fmi2CoSimulation`, NULL
+//! or non-matching GUID (compared with [`Fmi2Model::expected_guid`]), a model that rejects its
+//! arguments (e.g. its resource directory), an invalid variable table, and a panic. A NULL `logger` is tolerated
 //! (the standard requires one; that instance simply logs nothing). `allocateMemory`, `freeMemory`
 //! and `stepFinished` are never used. `fmuResourceLocation` is decoded by
 //! [`uri::resource_dir_from_uri`] (`file:///p`, `file://localhost/p`, `file:/p`, plain `/p`;

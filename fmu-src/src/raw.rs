@@ -339,9 +339,9 @@ pub fn get_version() -> *const c_char {
 /// `fmi2Instantiate`.
 ///
 /// Returns NULL (with a logged reason where a logger is available) for: a NULL `functions`
-/// pointer (nothing to log to), a NULL or empty `instanceName`, `fmuType` other than
-/// `fmi2CoSimulation`, a NULL or wrong GUID, a model that rejects its arguments (e.g. the resource
-/// directory) or has an invalid variable table, and a panic. A NULL `logger` inside `functions` is
+/// pointer (nothing to log to), a NULL, empty or all-white-space `instanceName`, `fmuType` other
+/// than `fmi2CoSimulation`, a NULL or wrong GUID, a model that rejects its arguments (e.g. the
+/// resource directory) or has an invalid variable table, and a panic. A NULL `logger` inside `functions` is
 /// accepted: that instance logs nothing.
 ///
 /// # Safety
@@ -396,6 +396,11 @@ pub unsafe fn instantiate<M: Fmi2Model>(
         let name_c = name_c.ok_or("instanceName is NULL")?;
         if name_c.as_bytes().is_empty() {
             return Err("instanceName is empty".into());
+        }
+        // FMI 2.0 §2.1.5: "must be non-empty (in other words must have at least one character
+        // that is no white space)".
+        if name_c.as_bytes().iter().all(u8::is_ascii_whitespace) {
+            return Err("instanceName has no character other than white space".into());
         }
         if fmu_type != fmi2CoSimulation {
             return Err(format!(

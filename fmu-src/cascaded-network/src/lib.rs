@@ -288,9 +288,7 @@ pub fn model_description(d: &NetworkDefaults) -> Result<FmiModelDescription, Str
 
 fn read_defaults(resource_dir: Option<&Path>) -> Result<NetworkDefaults, String> {
     let dir = resource_dir.ok_or("no fmuResourceLocation given: resources/ is needed")?;
-    let p = dir.join(NETWORK_FILE);
-    let text =
-        std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+    let text = fmu_common::read_resource(dir, NETWORK_FILE)?;
     NetworkDefaults::from_json(&text).map_err(|e| format!("resources/{NETWORK_FILE}: {e}"))
 }
 
@@ -361,6 +359,27 @@ impl CascadedNetworkFmu {
     }
 }
 
+/// The first output that is NaN or infinite, as `"name = value"` (FMI names, DGs 1-based).
+fn non_finite(o: &NetOutputs) -> Option<String> {
+    let scalars = [
+        ("I", o.i_rms_a),
+        ("i", o.i_inst_a),
+        ("V_pcc", o.v_pcc_rms_v),
+        ("v_pcc", o.v_pcc_inst_v),
+        ("P_load", o.p_load_w),
+        ("Q_load", o.q_load_var),
+    ];
+    if let Some((name, x)) = scalars.iter().find(|(_, x)| !x.is_finite()) {
+        return Some(format!("{name} = {x}"));
+    }
+    for (name, xs) in [("P", &o.p_w), ("Q", &o.q_var), ("v", &o.v_out_inst_v)] {
+        if let Some(k) = xs.iter().position(|x| !x.is_finite()) {
+            return Some(format!("{name}_{} = {}", k + 1, xs[k]));
+        }
+    }
+    None
+}
+
 impl Fmi2Model for CascadedNetworkFmu {
     const MODEL_IDENTIFIER: &'static str = "CascadedNetwork";
     /// Not used: the GUID depends on `resources/network.json`.
@@ -419,6 +438,11 @@ impl Fmi2Model for CascadedNetworkFmu {
             .initialize(&self.inputs())
             .map_err(|e| e.to_string())?
             .clone();
+        if let Some(bad) = non_finite(&out) {
+            return Err(format!(
+                "the network's initial solution is not finite ({bad}): a parameter or input is outside any physical range"
+            ));
+        }
         self.out = out;
         self.model = Some(m);
         Ok(())
@@ -526,6 +550,10 @@ impl Fmi2Model for CascadedNetworkFmu {
         let nominal = m.used_nominal_omega();
         self.model = Some(m);
         match r {
+            Ok(o) if non_finite(&o).is_some() => StepOutcome::Error(format!(
+                "the network's solution is not finite ({}): an input or parameter is outside any physical range; the outputs keep their values before the step",
+                non_finite(&o).unwrap_or_default()
+            )),
             Ok(o) => {
                 self.out = o;
                 if nominal && !self.warned_omega {
@@ -699,5 +727,70 @@ impl Fmi2Model for CascadedNetworkFmu {
         r.finish()?;
         *self = next;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A model of the paper's string, with its resources in a fresh folder.
+    fn model(tag: &str) -> (CascadedNetworkFmu, std::path::PathBuf) {
+        let cfg =
+            design::Config::from_toml_str(include_str!("../../../examples/paper.toml")).unwrap();
+        let dir = std::env::temp_dir().join(format!(
+            "cascaded-network-test-{tag}-{}",
+            std::process::id()
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        let d = NetworkDefaults::from_config(&cfg).unwrap();
+        std::fs::write(dir.join(NETWORK_FILE), d.to_json()).unwrap();
+        let args = InstantiateArgs {
+            instance_name: "test",
+            resource_dir: Some(&dir),
+            resource_location: None,
+            guid: "",
+            visible: false,
+            logging_on: false,
+        };
+        let m = CascadedNetworkFmu::instantiate(&args, &Logger::silent("test")).unwrap();
+        (m, dir)
+    }
+
+    // Found by the misuse suite (tests/misuse): huge but finite inputs and parameters gave NaN or
+    // infinite outputs with fmi2OK — a silently wrong number.
+    #[test]
+    fn a_non_finite_solution_is_refused_not_returned() {
+        let log = Logger::silent("test");
+        for fidelity in [1, 2] {
+            let (mut m, dir) = model(&format!("input-{fidelity}"));
+            m.set_integer(vr::FIDELITY, fidelity, &log).unwrap();
+            m.exit_initialization_mode(&log).unwrap();
+            assert!(matches!(m.do_step(0.0, 1e-4, &log), StepOutcome::Completed));
+            let before = m.get_real(vr::I, &log).unwrap();
+            let input = if fidelity == 1 {
+                vr::V_REF
+            } else {
+                vr::V_REF_INST
+            };
+            m.set_real(vr::dg(1, input), 1e308, &log).unwrap();
+            match m.do_step(1e-4, 1e-4, &log) {
+                StepOutcome::Error(e) => assert!(e.contains("not finite"), "{e}"),
+                other => panic!("fidelity {fidelity}: {other:?}"),
+            }
+            // The outputs keep their values from before the refused step.
+            assert_eq!(m.get_real(vr::I, &log).unwrap().to_bits(), before.to_bits());
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
+        let (mut m, dir) = model("parameter");
+        m.set_real(vr::dg(1, vr::L_LINE), 1e308, &log).unwrap();
+        let refused = match m.exit_initialization_mode(&log) {
+            Err(e) => e.contains("not finite"),
+            Ok(()) => {
+                matches!(m.do_step(0.0, 1e-4, &log), StepOutcome::Error(e) if e.contains("not finite"))
+            }
+        };
+        assert!(refused, "L_line_1 = 1e308 must be refused");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -9,6 +9,7 @@ use fmu_src::model::{
 use model_description::builder::{Capabilities, LogCategoryDef, ModelInfo, VarDef, VarType};
 use model_description::{build, Causality, FmiModelDescription, Initial, Variability};
 use std::collections::HashSet;
+use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
 /// A `'static` copy of a variable name made at run time (tables whose size depends on the
@@ -189,4 +190,64 @@ pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str
         id = esc(md.model_identifier().unwrap_or("")),
         guid = esc(&md.guid),
     )
+}
+
+/// The largest resource file read (a dispatch table of thousands of breakpoints is far smaller).
+pub const MAX_RESOURCE_BYTES: u64 = 16 << 20;
+
+/// Reads a text file of the FMU's resources (or a file a parameter names): a regular file of at
+/// most [`MAX_RESOURCE_BYTES`]. A device, FIFO or folder (e.g. a parameter `"/dev/zero"`) is
+/// refused before it is opened, so that a wrong path cannot make the FMU block, or allocate
+/// without bound, inside the importer's process.
+pub fn read_resource(dir: &Path, name: &str) -> Result<String, String> {
+    use std::io::Read;
+    let p = dir.join(name);
+    let fail = |e: &dyn std::fmt::Display| format!("cannot read {}: {e}", p.display());
+    let meta = std::fs::metadata(&p).map_err(|e| fail(&e))?;
+    if !meta.is_file() {
+        return Err(fail(&"not a regular file"));
+    }
+    if meta.len() > MAX_RESOURCE_BYTES {
+        return Err(fail(&format!(
+            "{} bytes, more than the {MAX_RESOURCE_BYTES} a resource may have",
+            meta.len()
+        )));
+    }
+    let mut text = String::new();
+    std::fs::File::open(&p)
+        .map_err(|e| fail(&e))?
+        .take(MAX_RESOURCE_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| fail(&e))?;
+    if text.len() as u64 > MAX_RESOURCE_BYTES {
+        return Err(fail(&"it grew beyond the size limit while it was read"));
+    }
+    Ok(text)
+}
+
+#[cfg(test)]
+mod resource_tests {
+    use super::*;
+
+    #[test]
+    fn only_small_regular_files_are_read() {
+        let dir = std::env::temp_dir().join(format!("fmu-common-res-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("ok.json"), "{\"a\": 1}").unwrap();
+        assert_eq!(read_resource(&dir, "ok.json").unwrap(), "{\"a\": 1}");
+        for bad in ["/dev/zero", "/dev/null", "/", "."] {
+            let e = read_resource(&dir, bad).unwrap_err();
+            assert!(e.contains("not a regular file"), "{bad}: {e}");
+        }
+        let e = read_resource(&dir, "missing.json").unwrap_err();
+        assert!(
+            e.contains("cannot read") && e.contains("missing.json"),
+            "{e}"
+        );
+        let big = std::fs::File::create(dir.join("big.json")).unwrap();
+        big.set_len(MAX_RESOURCE_BYTES + 1).unwrap();
+        let e = read_resource(&dir, "big.json").unwrap_err();
+        assert!(e.contains("more than the"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -219,8 +219,7 @@ pub fn model_description(d: &ControllerDefaults) -> Result<FmiModelDescription, 
 }
 
 fn read_file(dir: &Path, name: &str) -> Result<String, String> {
-    let p = dir.join(name);
-    std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+    fmu_common::read_resource(dir, name)
 }
 
 fn read_defaults(resource_dir: Option<&Path>) -> Result<(PathBuf, ControllerDefaults), String> {
@@ -721,5 +720,63 @@ impl Fmi2Model for DgControllerFmu {
             self.law = None;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn resources(tag: &str) -> PathBuf {
+        let cfg = Config::from_toml_str(include_str!("../../../examples/paper.toml")).unwrap();
+        let dir =
+            std::env::temp_dir().join(format!("dg-controller-test-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(TABLE_FILE), cfg.table().unwrap().to_json()).unwrap();
+        std::fs::write(
+            dir.join(DEFAULTS_FILE),
+            ControllerDefaults::from_config(&cfg).to_json(),
+        )
+        .unwrap();
+        dir
+    }
+
+    fn model(dir: &Path) -> DgControllerFmu {
+        let args = InstantiateArgs {
+            instance_name: "test",
+            resource_dir: Some(dir),
+            resource_location: None,
+            guid: "",
+            visible: false,
+            logging_on: false,
+        };
+        DgControllerFmu::instantiate(&args, &Logger::silent("test")).unwrap()
+    }
+
+    #[test]
+    fn table_file_must_be_a_small_regular_file() {
+        let dir = resources("table-file");
+        let log = Logger::silent("test");
+        // A device would be read without end (found by the misuse suite: /dev/zero made the FMU
+        // allocate until the address space was exhausted); a folder is no file either.
+        std::fs::create_dir_all(dir.join("folder")).unwrap();
+        for bad in ["/dev/zero", "/dev/null", "folder"] {
+            let mut m = model(&dir);
+            m.set_string(vr::TABLE_FILE, bad, &log).unwrap();
+            let e = m.exit_initialization_mode(&log).unwrap_err();
+            assert!(e.contains("not a regular file"), "{bad}: {e}");
+        }
+        let big = dir.join("big.json");
+        let f = std::fs::File::create(&big).unwrap();
+        f.set_len(fmu_common::MAX_RESOURCE_BYTES + 1).unwrap();
+        let mut m = model(&dir);
+        m.set_string(vr::TABLE_FILE, "big.json", &log).unwrap();
+        let e = m.exit_initialization_mode(&log).unwrap_err();
+        assert!(e.contains("more than the"), "{e}");
+        // The shipped table by its name still works.
+        let mut m = model(&dir);
+        m.set_string(vr::TABLE_FILE, TABLE_FILE, &log).unwrap();
+        m.exit_initialization_mode(&log).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -49,6 +49,13 @@ pub fn failure_modes(api: &Api) {
         m.iter().any(|m| m.contains("instanceName is empty")),
         "{m:?}"
     );
+    // FMI 2.0: at least one character that is no white space.
+    let m = refused(api, Some(" \t\n "), fmi2CoSimulation, Some(GUID), None);
+    assert!(
+        m.iter()
+            .any(|m| m.contains("instanceName has no character other than white space")),
+        "{m:?}"
+    );
     let m = refused(
         api,
         Some("r"),
