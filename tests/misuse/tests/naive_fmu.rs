@@ -1,0 +1,59 @@
+//! The suite must be able to fail. The importer's small C test FMU (`importer/tests/c-fmu`) was
+//! written for the importer's happy paths, without argument or state checks: the suite must
+//! report its failures one line each, survive its crashes (each case runs in a child process),
+//! print the summary line and exit with status 1.
+
+use std::fs;
+use std::path::Path;
+use std::process::Command;
+
+const C_FMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../importer/tests/c-fmu");
+
+#[test]
+fn a_naive_fmu_fails_the_suite_without_crashing_it() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("naive-c-fmu");
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(dir.join("binaries/linux64")).unwrap();
+    fs::create_dir_all(dir.join("resources")).unwrap();
+    fs::write(dir.join("resources/data.txt"), "data\n").unwrap();
+    fs::copy(
+        Path::new(C_FMU).join("modelDescription.xml"),
+        dir.join("modelDescription.xml"),
+    )
+    .unwrap();
+    let status = Command::new(std::env::var("CC").unwrap_or_else(|_| "gcc".into()))
+        .args(["-shared", "-fPIC", "-O2", "-o"])
+        .arg(dir.join("binaries/linux64/dahlquist.so"))
+        .arg(Path::new(C_FMU).join("dahlquist.c"))
+        .status()
+        .expect("running gcc");
+    assert!(status.success(), "gcc failed");
+
+    let out = Command::new(env!("CARGO_BIN_EXE_fmu-misuse"))
+        .arg(&dir)
+        .output()
+        .expect("running fmu-misuse");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    let summary = text
+        .lines()
+        .find_map(|l| l.strip_prefix("misuse dahlquist: "))
+        .unwrap_or_else(|| panic!("no summary line in {text}"));
+    let words: Vec<&str> = summary.split_whitespace().collect();
+    let (passed, failed): (usize, usize) = (words[0].parse().unwrap(), words[2].parse().unwrap());
+    assert_eq!((words[1], words[3]), ("passed,", "failed"), "{summary}");
+    assert!(passed > 0 && failed > 0, "{summary}");
+    let fail_lines = text
+        .lines()
+        .filter(|l| l.starts_with("FAIL dahlquist "))
+        .count();
+    assert_eq!(fail_lines, failed, "one line per failing case");
+    // An illegal call accepted, a corrupted state accepted, a crash contained.
+    for expected in [
+        "FAIL dahlquist state/fmi2GetStatus/in-instantiated: ",
+        "FAIL dahlquist deserialize/one-byte-corrupted: ",
+        "crashed: SIG",
+    ] {
+        assert!(text.contains(expected), "missing {expected:?} in\n{text}");
+    }
+}
