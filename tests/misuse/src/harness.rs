@@ -61,7 +61,8 @@ pub fn status_name(s: i32) -> String {
     }
 }
 
-fn names(allowed: &[i32]) -> String {
+/// "fmi2OK or fmi2Warning".
+pub fn names(allowed: &[i32]) -> String {
     allowed
         .iter()
         .map(|s| status_name(*s))

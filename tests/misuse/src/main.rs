@@ -19,6 +19,8 @@
 //! failing case with the reason, and per FMU the line `misuse <FMU>: N passed, M failed`; the
 //! exit status is non-zero if any case failed.
 
+#![warn(clippy::undocumented_unsafe_blocks)]
+
 mod calls;
 mod cases;
 mod harness;

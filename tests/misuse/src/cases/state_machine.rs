@@ -50,9 +50,18 @@ pub fn expected(t: &Target, f: F, s: State) -> &'static [i32] {
     }
 }
 
-fn spec(f: F, s: State) -> String {
-    if f.allowed_in(s) {
-        format!("allowed in {}: the function's own result", s.name())
+fn spec(t: &Target, f: F, s: State) -> String {
+    if f.allowed_in(s) && expected(t, f, s) == [ERROR] {
+        format!(
+            "allowed in {} (§4.2.4), but the capability it needs is not declared (or no asynchronous step exists): fmi2Error with a message",
+            s.name()
+        )
+    } else if f.allowed_in(s) {
+        format!(
+            "allowed in {} (§4.2.4): {} (a non-OK status with a message)",
+            s.name(),
+            crate::harness::names(expected(t, f, s))
+        )
     } else {
         format!(
             "not allowed in {} (§4.2.4): fmi2Error with a message",
@@ -145,12 +154,12 @@ fn cell(cx: &Ctx, f: F, s: State) -> Result<(), String> {
     Ok(())
 }
 
-pub fn cases(_t: &Target, v: &mut Vec<Case>) {
+pub fn cases(t: &Target, v: &mut Vec<Case>) {
     for f in F::ALL {
         for s in State::REACHABLE {
             v.push(case(
                 format!("state/{}/in-{}", f.name(), s.name()),
-                spec(f, s),
+                spec(t, f, s),
                 move |cx| cell(cx, f, s),
             ));
         }
