@@ -48,14 +48,29 @@ impl CtorArgs {
     }
 }
 
-/// The variable table per base type, sorted by value reference, with a direct vr → row map when
-/// the value references are dense enough.
+/// Where the rows of one value reference are, and in which states it may be set.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct Entry {
+    /// First row in [`VarIndex::rows`] of its base type.
+    start: u32,
+    /// Number of rows (aliases); 0: no such variable.
+    len: u32,
+    /// Bit `s` (see [`State::bit`]) set when some alias may be set in state `s` ([`may_set`]).
+    settable: u16,
+}
+
+/// The variable table per base type, sorted by value reference, with one [`Entry`] per value
+/// reference: in a direct vr → entry map when the value references are dense enough, else in a
+/// sorted list searched by bisection. Every per-call check (known? settable now?) is one entry
+/// read.
 #[derive(Debug, Default)]
 pub(crate) struct VarIndex {
     /// Rows per base type (Real, Integer, Boolean, String), sorted by vr; aliases adjacent.
     rows: [Vec<VariableInfo>; 4],
-    /// Per base type: `dense[vr]` = first row of `vr` (`u32::MAX`: none), if built.
-    dense: [Option<Vec<u32>>; 4],
+    /// Per base type: (vr, entry) for every distinct vr, sorted by vr.
+    keys: [Vec<(u32, Entry)>; 4],
+    /// Per base type: `dense[vr]` = the entry of `vr` (`len == 0`: none), if built.
+    dense: [Option<Vec<Entry>>; 4],
     /// Address and length of the table this index was built from: a model whose table is a
     /// `static` hands out the same slice after every clone, so restores need not rebuild.
     source: (usize, usize),
@@ -80,15 +95,36 @@ impl VarIndex {
         for v in vars {
             index.rows[type_slot(v.base_type)].push(v.clone());
         }
-        for (rows, dense) in index.rows.iter_mut().zip(index.dense.iter_mut()) {
+        for slot in 0..4 {
+            let rows = &mut index.rows[slot];
             rows.sort_by_key(|v| v.vr);
+            let keys = &mut index.keys[slot];
+            let mut i = 0;
+            while i < rows.len() {
+                let vr = rows[i].vr;
+                let len = rows[i..].iter().take_while(|v| v.vr == vr).count();
+                let aliases = &rows[i..i + len];
+                let settable = State::ALL
+                    .iter()
+                    .filter(|&&s| aliases.iter().any(|v| may_set(v, s).is_ok()))
+                    .fold(0, |bits, s| bits | s.bit());
+                keys.push((
+                    vr,
+                    Entry {
+                        start: i as u32,
+                        len: len as u32,
+                        settable,
+                    },
+                ));
+                i += len;
+            }
             let max = rows.last().map_or(0, |v| v.vr as usize);
             if !rows.is_empty() && max <= 4 * rows.len() + 1024 {
-                let mut map = vec![u32::MAX; max + 1];
-                for (i, v) in rows.iter().enumerate().rev() {
-                    map[v.vr as usize] = i as u32;
+                let mut map = vec![Entry::default(); max + 1];
+                for &(vr, e) in keys.iter() {
+                    map[vr as usize] = e;
                 }
-                *dense = Some(map);
+                index.dense[slot] = Some(map);
             }
         }
         Ok(index)
@@ -99,19 +135,37 @@ impl VarIndex {
         self.source == (vars.as_ptr() as usize, vars.len())
     }
 
+    fn entry(&self, ty: BaseType, vr: u32) -> Entry {
+        let slot = type_slot(ty);
+        match &self.dense[slot] {
+            Some(map) => map.get(vr as usize).copied().unwrap_or_default(),
+            None => {
+                let keys = &self.keys[slot];
+                match keys.binary_search_by_key(&vr, |&(k, _)| k) {
+                    Ok(i) => keys[i].1,
+                    Err(_) => Entry::default(),
+                }
+            }
+        }
+    }
+
     /// Every row (aliases included) of this base type and value reference.
     pub(crate) fn lookup(&self, ty: BaseType, vr: u32) -> &[VariableInfo] {
-        let slot = type_slot(ty);
-        let rows = &self.rows[slot];
-        let start = match &self.dense[slot] {
-            Some(map) => match map.get(vr as usize) {
-                Some(&i) if i != u32::MAX => i as usize,
-                _ => return &[],
-            },
-            None => rows.partition_point(|v| v.vr < vr),
-        };
-        let len = rows[start..].iter().take_while(|v| v.vr == vr).count();
-        &rows[start..start + len]
+        let e = self.entry(ty, vr);
+        let start = e.start as usize;
+        &self.rows[type_slot(ty)][start..start + e.len as usize]
+    }
+
+    /// Whether a variable of this base type and value reference exists.
+    pub(crate) fn known(&self, ty: BaseType, vr: u32) -> bool {
+        self.entry(ty, vr).len > 0
+    }
+
+    /// `Some(true)` if the variable exists and some alias may be set in `state`, `Some(false)`
+    /// if it exists and may not, `None` if it does not exist.
+    pub(crate) fn settable(&self, ty: BaseType, vr: u32, state: State) -> Option<bool> {
+        let e = self.entry(ty, vr);
+        (e.len > 0).then_some(e.settable & state.bit() != 0)
     }
 }
 
@@ -168,7 +222,7 @@ impl<M: Fmi2Model> Instance<M> {
 
     /// Checks that every value reference exists with this base type.
     fn check_known(&self, ty: BaseType, vrs: &[u32]) -> Result<(), String> {
-        match vrs.iter().find(|vr| self.index.lookup(ty, **vr).is_empty()) {
+        match vrs.iter().find(|vr| !self.index.known(ty, **vr)) {
             Some(vr) => Err(unknown_vr(ty, *vr)),
             None => Ok(()),
         }
@@ -178,15 +232,13 @@ impl<M: Fmi2Model> Instance<M> {
     fn check_settable(&self, ty: BaseType, vrs: &[u32]) -> Result<(), String> {
         let state = self.layer.state;
         for &vr in vrs {
-            let rows = self.index.lookup(ty, vr);
-            if rows.is_empty() {
-                return Err(unknown_vr(ty, vr));
-            }
             // Aliases: the value may be set if any alias may be set.
-            if rows.iter().any(|v| may_set(v, state).is_ok()) {
-                continue;
+            match self.index.settable(ty, vr, state) {
+                None => return Err(unknown_vr(ty, vr)),
+                Some(true) => continue,
+                Some(false) => {}
             }
-            let v = &rows[0];
+            let v = &self.index.lookup(ty, vr)[0];
             if let Err(reason) = may_set(v, state) {
                 return Err(format!(
                     "{} (causality=\"{}\", variability=\"{}\") cannot be set in state {state}: {reason}",

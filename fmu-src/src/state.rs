@@ -42,7 +42,7 @@ impl State {
         State::Fatal,
     ];
 
-    const fn bit(self) -> u16 {
+    pub(crate) const fn bit(self) -> u16 {
         1 << (self as u16)
     }
 

@@ -754,8 +754,8 @@ impl System {
         for k in 0..self.inputs_of[node].len() {
             let i = self.inputs_of[node][k];
             let value = (self.inputs[i].f)(t);
-            let (port, path) = (self.inputs[i].to, self.inputs[i].path.clone());
-            self.set_value(port, &value, &path)?;
+            let input = &self.inputs[i];
+            self.set_value(input.to, &value, &input.path)?;
         }
         Ok(())
     }

@@ -47,11 +47,25 @@ struct Discretisation {
     load: Load,
     l_tot: f64,
     r_tot: f64,
-    /// Per DG with a capacitor: `M⁻¹` (row-major 2×2) and `β = M⁻¹·[a R_d, −a]`.
-    minv: Vec<[f64; 4]>,
-    beta: Vec<[f64; 2]>,
+    /// Per DG: its constants for the substep.
+    dg: Vec<DgCoef>,
     /// `Σ (β_v + R_d β_i) − Σ R_d − R_tot`: d g(x⁺) / d i_s⁺.
     g1: f64,
+}
+
+/// One DG's constants for a substep (the circuit's values and those derived from them).
+#[derive(Clone, Debug, PartialEq)]
+struct DgCoef {
+    /// Whether the DG has a filter capacitor (else its filter is part of the string).
+    cap: bool,
+    l_f: f64,
+    /// `R_f + R_d`.
+    r_fd: f64,
+    r_d: f64,
+    c_f: f64,
+    /// `M⁻¹` (row-major 2×2) and `β = M⁻¹·[a R_d, −a]` (zero without a capacitor).
+    minv: [f64; 4],
+    beta: [f64; 2],
 }
 
 /// The EMT model of a string.
@@ -129,13 +143,21 @@ impl Emt {
         let a = 0.5 * h;
         let mut l_tot = load.l_h;
         let mut r_tot = load.r_ohm;
-        let mut minv = Vec::with_capacity(self.circuit.n());
-        let mut beta = Vec::with_capacity(self.circuit.n());
+        let mut dg = Vec::with_capacity(self.circuit.n());
         let mut g1 = 0.0;
         for b in &self.circuit.branches {
             l_tot += b.l_line_h;
             r_tot += b.r_line_ohm;
-            if b.c_f_f > 0.0 {
+            let mut c = DgCoef {
+                cap: b.c_f_f > 0.0,
+                l_f: b.l_f_h,
+                r_fd: b.r_f_ohm + b.r_d_ohm,
+                r_d: b.r_d_ohm,
+                c_f: b.c_f_f,
+                minv: [0.0; 4],
+                beta: [0.0; 2],
+            };
+            if c.cap {
                 let m11 = b.l_f_h + a * (b.r_f_ohm + b.r_d_ohm);
                 let det = m11 * b.c_f_f + a * a;
                 let mi = [b.c_f_f / det, -a / det, a / det, m11 / det];
@@ -144,14 +166,13 @@ impl Emt {
                     mi[2] * a * b.r_d_ohm - mi[3] * a,
                 ];
                 g1 += bi[1] + b.r_d_ohm * bi[0] - b.r_d_ohm;
-                minv.push(mi);
-                beta.push(bi);
+                c.minv = mi;
+                c.beta = bi;
             } else {
                 l_tot += b.l_f_h;
                 r_tot += b.r_f_ohm;
-                minv.push([0.0; 4]);
-                beta.push([0.0; 2]);
             }
+            dg.push(c);
         }
         g1 -= r_tot;
         if l_tot == 0.0 && g1 == 0.0 {
@@ -164,8 +185,7 @@ impl Emt {
             load: *load,
             l_tot,
             r_tot,
-            minv,
-            beta,
+            dg,
             g1,
         })
     }
@@ -184,57 +204,73 @@ impl Emt {
         g
     }
 
-    fn substep(&mut self, d: &Discretisation, u0: &[f64], u1: &[f64]) {
+    /// One trapezoidal substep with inverter voltages `u0` at its start and `u1` at its end.
+    ///
+    /// Each DG's implicit equations give `(i_f, v_c)⁺ = α + β·i_s⁺`. One pass over the DGs does
+    /// everything: it completes the previous substep's update (`pending`: the state holds `α`
+    /// and the new `i_s`, the `β·i_s` part is still to be added), adds the DG's term of
+    /// `g(x)`, and leaves this substep's `α` in place. [`Emt::finish`] completes the last one.
+    /// The arithmetic is that of separate passes (g, then α, then β), in the same order.
+    fn substep(&mut self, d: &Discretisation, u0: &[f64], u1: &[f64], pending: bool) {
         let a = 0.5 * d.h;
-        let g0 = self.g(d, u0);
         let s = &mut self.state;
         let i_s = s.i_s_a;
+        let mut g0 = -d.r_tot * i_s;
         let mut g_plus0 = 0.0;
-        // α per DG, kept in place: (i_f, v_c) ← α, then + β·i_s⁺ below.
-        for (k, b) in self.circuit.branches.iter().enumerate() {
-            if b.c_f_f > 0.0 {
-                let (i_f, v_c) = (s.i_f_a[k], s.v_c_v[k]);
-                let rhs1 = b.l_f_h * i_f
-                    + a * (u0[k] - (b.r_f_ohm + b.r_d_ohm) * i_f - v_c + b.r_d_ohm * i_s)
-                    + a * u1[k];
-                let rhs2 = b.c_f_f * v_c + a * (i_f - i_s);
-                let m = &d.minv[k];
+        let states = s.i_f_a.iter_mut().zip(s.v_c_v.iter_mut());
+        for ((c, (i_f, v_c)), (&u0k, &u1k)) in d.dg.iter().zip(states).zip(u0.iter().zip(u1)) {
+            if c.cap {
+                if pending {
+                    *i_f += c.beta[0] * i_s;
+                    *v_c += c.beta[1] * i_s;
+                }
+                let (i_f0, v_c0) = (*i_f, *v_c);
+                g0 += v_c0 + c.r_d * (i_f0 - i_s);
+                let rhs1 = c.l_f * i_f0 + a * (u0k - c.r_fd * i_f0 - v_c0 + c.r_d * i_s) + a * u1k;
+                let rhs2 = c.c_f * v_c0 + a * (i_f0 - i_s);
+                let m = &c.minv;
                 let al_i = m[0] * rhs1 + m[1] * rhs2;
                 let al_v = m[2] * rhs1 + m[3] * rhs2;
-                s.i_f_a[k] = al_i;
-                s.v_c_v[k] = al_v;
-                g_plus0 += al_v + b.r_d_ohm * al_i;
+                *i_f = al_i;
+                *v_c = al_v;
+                g_plus0 += al_v + c.r_d * al_i;
             } else {
-                g_plus0 += u1[k];
+                if pending {
+                    *i_f = i_s;
+                }
+                g0 += u0k;
+                g_plus0 += u1k;
             }
         }
-        let i_new = if d.l_tot > 0.0 {
+        s.i_s_a = if d.l_tot > 0.0 {
             (d.l_tot * i_s + a * g0 + a * g_plus0) / (d.l_tot - a * d.g1)
         } else {
             -g_plus0 / d.g1
         };
-        for (k, b) in self.circuit.branches.iter().enumerate() {
-            if b.c_f_f > 0.0 {
-                s.i_f_a[k] += d.beta[k][0] * i_new;
-                s.v_c_v[k] += d.beta[k][1] * i_new;
-            } else {
-                s.i_f_a[k] = i_new;
-            }
-        }
-        s.i_s_a = i_new;
     }
 
-    /// Advances by `dt_s` with inverter voltages given by `source(k, t)` for `t ∈ [0, dt_s]`
-    /// from the start of the step (sampled at the substep ends).
-    pub fn step_with(
+    /// Completes the last substep's update (see [`Emt::substep`]).
+    fn finish(&mut self, d: &Discretisation) {
+        let s = &mut self.state;
+        let i_s = s.i_s_a;
+        let states = s.i_f_a.iter_mut().zip(s.v_c_v.iter_mut());
+        for (c, (i_f, v_c)) in d.dg.iter().zip(states) {
+            if c.cap {
+                *i_f += c.beta[0] * i_s;
+                *v_c += c.beta[1] * i_s;
+            } else {
+                *i_f = i_s;
+            }
+        }
+    }
+
+    /// The number of substeps for a step `dt_s`, their length, and the discretisation for them
+    /// (taken out of `self.disc`: the caller puts it back).
+    fn prepare(
         &mut self,
         dt_s: f64,
         load: &Load,
-        mut source: impl FnMut(usize, f64) -> f64,
-    ) -> Result<Outputs, CircuitError> {
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(CircuitError(format!("step {dt_s} s must be positive")));
-        }
+    ) -> Result<(usize, f64, Discretisation), CircuitError> {
         check_load(load)?;
         let m = (dt_s / self.h_max_s).ceil().max(1.0);
         if m > 1e9 {
@@ -252,7 +288,21 @@ impl Emt {
         if fresh {
             self.disc = Some(self.discretise(h, load)?);
         }
-        let d = self.disc.take().expect("set above");
+        Ok((m, h, self.disc.take().expect("set above")))
+    }
+
+    /// Advances by `dt_s` with inverter voltages given by `source(k, t)` for `t ∈ [0, dt_s]`
+    /// from the start of the step (sampled at the substep ends).
+    pub fn step_with(
+        &mut self,
+        dt_s: f64,
+        load: &Load,
+        mut source: impl FnMut(usize, f64) -> f64,
+    ) -> Result<Outputs, CircuitError> {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(CircuitError(format!("step {dt_s} s must be positive")));
+        }
+        let (m, h, d) = self.prepare(dt_s, load)?;
         let n = self.circuit.n();
         let mut u0: Vec<f64> = (0..n).map(|k| source(k, 0.0)).collect();
         let mut u1 = vec![0.0; n];
@@ -261,9 +311,10 @@ impl Emt {
             for (k, u) in u1.iter_mut().enumerate() {
                 *u = source(k, t);
             }
-            self.substep(&d, &u0, &u1);
+            self.substep(&d, &u0, &u1, j > 1);
             std::mem::swap(&mut u0, &mut u1);
         }
+        self.finish(&d);
         let out = self.outputs(&d, &u0);
         self.disc = Some(d);
         Ok(out)
@@ -271,6 +322,26 @@ impl Emt {
 
     /// Advances by `dt_s` with the inverter voltages `u` held over the step.
     pub fn step(&mut self, dt_s: f64, load: &Load, u: &[f64]) -> Result<Outputs, CircuitError> {
+        let mut out = Outputs {
+            i_s_a: 0.0,
+            v_out_v: Vec::new(),
+            p_w: Vec::new(),
+            v_pcc_v: 0.0,
+        };
+        self.step_into(dt_s, load, u, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Emt::step`] into `out`, reusing its vectors: no allocation once they have the length
+    /// n. The same arithmetic as [`Emt::step_with`] with a held source, so the same bits.
+    /// After an error, the state and `out` are unchanged.
+    pub fn step_into(
+        &mut self,
+        dt_s: f64,
+        load: &Load,
+        u: &[f64],
+        out: &mut Outputs,
+    ) -> Result<(), CircuitError> {
         if u.len() != self.circuit.n() {
             return Err(CircuitError(format!(
                 "{} source voltages for {} DGs",
@@ -283,34 +354,50 @@ impl Emt {
                 "DG {k}: source voltage is not finite"
             )));
         }
-        self.step_with(dt_s, load, |k, _| u[k])
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(CircuitError(format!("step {dt_s} s must be positive")));
+        }
+        let (m, _, d) = self.prepare(dt_s, load)?;
+        for j in 0..m {
+            self.substep(&d, u, u, j > 0);
+        }
+        self.finish(&d);
+        self.outputs_into(&d, u, out);
+        self.disc = Some(d);
+        Ok(())
     }
 
     fn outputs(&self, d: &Discretisation, u: &[f64]) -> Outputs {
+        let mut out = Outputs {
+            i_s_a: 0.0,
+            v_out_v: Vec::with_capacity(u.len()),
+            p_w: Vec::with_capacity(u.len()),
+            v_pcc_v: 0.0,
+        };
+        self.outputs_into(d, u, &mut out);
+        out
+    }
+
+    fn outputs_into(&self, d: &Discretisation, u: &[f64], out: &mut Outputs) {
         let s = &self.state;
         let di_dt = if d.l_tot > 0.0 {
             self.g(d, u) / d.l_tot
         } else {
             0.0
         };
-        let v_out_v: Vec<f64> = self
-            .circuit
-            .branches
-            .iter()
-            .enumerate()
-            .map(|(k, b)| {
-                if b.c_f_f > 0.0 {
-                    s.v_c_v[k] + b.r_d_ohm * (s.i_f_a[k] - s.i_s_a)
-                } else {
-                    u[k] - b.r_f_ohm * s.i_s_a - b.l_f_h * di_dt
-                }
-            })
-            .collect();
-        Outputs {
-            i_s_a: s.i_s_a,
-            p_w: v_out_v.iter().map(|v| v * s.i_s_a).collect(),
-            v_out_v,
-            v_pcc_v: d.load.r_ohm * s.i_s_a + d.load.l_h * di_dt,
+        let n = self.circuit.n();
+        out.v_out_v.resize(n, 0.0);
+        out.p_w.resize(n, 0.0);
+        for (k, b) in self.circuit.branches.iter().enumerate() {
+            let v = if b.c_f_f > 0.0 {
+                s.v_c_v[k] + b.r_d_ohm * (s.i_f_a[k] - s.i_s_a)
+            } else {
+                u[k] - b.r_f_ohm * s.i_s_a - b.l_f_h * di_dt
+            };
+            out.v_out_v[k] = v;
+            out.p_w[k] = v * s.i_s_a;
         }
+        out.i_s_a = s.i_s_a;
+        out.v_pcc_v = d.load.r_ohm * s.i_s_a + d.load.l_h * di_dt;
     }
 }

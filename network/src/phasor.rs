@@ -49,15 +49,13 @@ impl Circuit {
         }
     }
 
-    /// Solves the string for inverter voltages `v_rms[i]∠theta_rad[i]` at angular frequency
-    /// `omega_rad_s` (reactances at that frequency).
-    pub fn solve_phasor(
+    fn check_phasor_inputs(
         &self,
         v_rms: &[f64],
         theta_rad: &[f64],
         omega_rad_s: f64,
         load: &Load,
-    ) -> Result<Solution, CircuitError> {
+    ) -> Result<(), CircuitError> {
         let n = self.n();
         if v_rms.len() != n || theta_rad.len() != n {
             return Err(CircuitError(format!(
@@ -77,16 +75,62 @@ impl Circuit {
                 "DG {k}: source voltage or phase is not finite"
             )));
         }
+        Ok(())
+    }
+
+    /// Solves the string for inverter voltages `v_rms[i]∠theta_rad[i]` at angular frequency
+    /// `omega_rad_s` (reactances at that frequency).
+    pub fn solve_phasor(
+        &self,
+        v_rms: &[f64],
+        theta_rad: &[f64],
+        omega_rad_s: f64,
+        load: &Load,
+    ) -> Result<Solution, CircuitError> {
+        let n = self.n();
+        let mut out = Solution {
+            i: Complex64::new(0.0, 0.0),
+            i_rms_a: 0.0,
+            v_out: Vec::with_capacity(n),
+            p_w: Vec::with_capacity(n),
+            q_var: Vec::with_capacity(n),
+            v_pcc: Complex64::new(0.0, 0.0),
+            p_load_w: 0.0,
+            q_load_var: 0.0,
+        };
+        self.solve_phasor_into(v_rms, theta_rad, omega_rad_s, load, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Circuit::solve_phasor`] into `out`, reusing its vectors (no allocation once they have
+    /// the length n): the same arithmetic, so the same bits. `out` is unspecified after an
+    /// error.
+    pub fn solve_phasor_into(
+        &self,
+        v_rms: &[f64],
+        theta_rad: &[f64],
+        omega_rad_s: f64,
+        load: &Load,
+        out: &mut Solution,
+    ) -> Result<(), CircuitError> {
+        self.check_phasor_inputs(v_rms, theta_rad, omega_rad_s, load)?;
+        let n = self.n();
         let z_load = Complex64::new(load.r_ohm, omega_rad_s * load.l_h);
         let mut z = z_load;
         let mut e = Complex64::new(0.0, 0.0);
-        let th: Vec<Thevenin> = (0..n).map(|k| self.thevenin(k, omega_rad_s)).collect();
-        let mut src = Vec::with_capacity(n);
+        out.v_out.resize(n, Complex64::new(0.0, 0.0));
+        out.p_w.resize(n, 0.0);
+        out.q_var.resize(n, 0.0);
+        // First pass: the source phasors go into `v_out` and each Thevenin impedance into
+        // (`p_w`, `q_var`) as (re, im) until the second pass replaces them.
         for (k, b) in self.branches.iter().enumerate() {
-            let v = Complex64::from_polar(v_rms[k], theta_rad[k]) * th[k].k;
-            src.push(v);
+            let th = self.thevenin(k, omega_rad_s);
+            let v = Complex64::from_polar(v_rms[k], theta_rad[k]) * th.k;
+            out.v_out[k] = v;
+            out.p_w[k] = th.z_th.re;
+            out.q_var[k] = th.z_th.im;
             e += v;
-            z += th[k].z_th + Complex64::new(b.r_line_ohm, omega_rad_s * b.l_line_h);
+            z += th.z_th + Complex64::new(b.r_line_ohm, omega_rad_s * b.l_line_h);
         }
         if z.norm() == 0.0 {
             return Err(CircuitError(
@@ -94,18 +138,20 @@ impl Circuit {
             ));
         }
         let i = e / z;
-        let v_out: Vec<Complex64> = (0..n).map(|k| src[k] - th[k].z_th * i).collect();
-        let s: Vec<Complex64> = v_out.iter().map(|v| v * i.conj()).collect();
+        for k in 0..n {
+            let z_th = Complex64::new(out.p_w[k], out.q_var[k]);
+            let v = out.v_out[k] - z_th * i;
+            let s = v * i.conj();
+            out.v_out[k] = v;
+            out.p_w[k] = s.re;
+            out.q_var[k] = s.im;
+        }
         let i2 = i.norm_sqr();
-        Ok(Solution {
-            i,
-            i_rms_a: i.norm(),
-            p_w: s.iter().map(|s| s.re).collect(),
-            q_var: s.iter().map(|s| s.im).collect(),
-            v_out,
-            v_pcc: z_load * i,
-            p_load_w: load.r_ohm * i2,
-            q_load_var: omega_rad_s * load.l_h * i2,
-        })
+        out.i = i;
+        out.i_rms_a = i.norm();
+        out.v_pcc = z_load * i;
+        out.p_load_w = load.r_ohm * i2;
+        out.q_load_var = omega_rad_s * load.l_h * i2;
+        Ok(())
     }
 }

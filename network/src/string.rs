@@ -2,9 +2,11 @@
 //! in either fidelity. The network FMU and the native simulation both run this code, so they
 //! give the same numbers.
 
-use crate::emt::Emt;
+use crate::emt::{self, Emt};
+use crate::phasor::Solution;
 use crate::{Circuit, CircuitError, Load};
 use controller::FrontEndState;
+use num_complex::Complex64;
 use std::f64::consts::SQRT_2;
 
 /// Network fidelity.
@@ -40,7 +42,7 @@ pub struct NetInputs<'a> {
 }
 
 /// What the string gives back.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Debug, Default, PartialEq)]
 pub struct NetOutputs {
     /// String current, A RMS (EMT: from a SOGI meter tuned to the mean frequency).
     pub i_rms_a: f64,
@@ -59,6 +61,31 @@ pub struct NetOutputs {
     pub q_load_var: f64,
 }
 
+impl Clone for NetOutputs {
+    fn clone(&self) -> Self {
+        NetOutputs {
+            p_w: self.p_w.clone(),
+            q_var: self.q_var.clone(),
+            v_out_inst_v: self.v_out_inst_v.clone(),
+            ..*self
+        }
+    }
+
+    /// Field by field, reusing the vectors' allocations (a network FMU copies its outputs
+    /// every step).
+    fn clone_from(&mut self, o: &Self) {
+        self.i_rms_a = o.i_rms_a;
+        self.i_inst_a = o.i_inst_a;
+        self.p_w.clone_from(&o.p_w);
+        self.q_var.clone_from(&o.q_var);
+        self.v_out_inst_v.clone_from(&o.v_out_inst_v);
+        self.v_pcc_rms_v = o.v_pcc_rms_v;
+        self.v_pcc_inst_v = o.v_pcc_inst_v;
+        self.p_load_w = o.p_load_w;
+        self.q_load_var = o.q_load_var;
+    }
+}
+
 /// The string in one fidelity, with its state.
 #[derive(Clone, Debug)]
 pub struct StringModel {
@@ -69,10 +96,19 @@ pub struct StringModel {
     load_meter: FrontEndState<f64>,
     pcc_meter: FrontEndState<f64>,
     out: NetOutputs,
+    /// Scratch of the last step in each fidelity (kept so that a step allocates nothing).
+    sol: Solution,
+    emt_out: emt::Outputs,
     /// Angular frequency used when the DGs' mean is not a positive number (rad/s).
     omega_nom: f64,
     /// Whether the last evaluation had to fall back to `omega_nom`.
     used_nominal_omega: bool,
+}
+
+/// `dst` := the values of `src` (same length afterwards), reusing `dst`'s allocation.
+fn set_all(dst: &mut Vec<f64>, src: impl ExactSizeIterator<Item = f64>) {
+    dst.clear();
+    dst.extend(src);
 }
 
 fn mean(x: &[f64]) -> f64 {
@@ -110,6 +146,22 @@ impl StringModel {
                 q_var: vec![0.0; n],
                 v_out_inst_v: vec![0.0; n],
                 ..NetOutputs::default()
+            },
+            sol: Solution {
+                i: Complex64::new(0.0, 0.0),
+                i_rms_a: 0.0,
+                v_out: vec![Complex64::new(0.0, 0.0); n],
+                p_w: vec![0.0; n],
+                q_var: vec![0.0; n],
+                v_pcc: Complex64::new(0.0, 0.0),
+                p_load_w: 0.0,
+                q_load_var: 0.0,
+            },
+            emt_out: emt::Outputs {
+                i_s_a: 0.0,
+                v_out_v: vec![0.0; n],
+                p_w: vec![0.0; n],
+                v_pcc_v: 0.0,
             },
             omega_nom,
             used_nominal_omega: false,
@@ -199,20 +251,19 @@ impl StringModel {
 
     fn phasor(&mut self, inp: &NetInputs<'_>) -> Result<(), CircuitError> {
         let omega = self.omega(inp.omega_rad_s);
-        let s = self
-            .circuit
-            .solve_phasor(inp.v_rms, inp.theta_rad, omega, &inp.load)?;
-        self.out = NetOutputs {
-            i_rms_a: s.i_rms_a,
-            i_inst_a: SQRT_2 * s.i.im,
-            v_out_inst_v: s.v_out.iter().map(|v| SQRT_2 * v.im).collect(),
-            p_w: s.p_w,
-            q_var: s.q_var,
-            v_pcc_rms_v: s.v_pcc.norm(),
-            v_pcc_inst_v: SQRT_2 * s.v_pcc.im,
-            p_load_w: s.p_load_w,
-            q_load_var: s.q_load_var,
-        };
+        let s = &mut self.sol;
+        self.circuit
+            .solve_phasor_into(inp.v_rms, inp.theta_rad, omega, &inp.load, s)?;
+        let o = &mut self.out;
+        o.i_rms_a = s.i_rms_a;
+        o.i_inst_a = SQRT_2 * s.i.im;
+        set_all(&mut o.v_out_inst_v, s.v_out.iter().map(|v| SQRT_2 * v.im));
+        set_all(&mut o.p_w, s.p_w.iter().copied());
+        set_all(&mut o.q_var, s.q_var.iter().copied());
+        o.v_pcc_rms_v = s.v_pcc.norm();
+        o.v_pcc_inst_v = SQRT_2 * s.v_pcc.im;
+        o.p_load_w = s.p_load_w;
+        o.q_load_var = s.q_load_var;
         Ok(())
     }
 
@@ -233,15 +284,17 @@ impl StringModel {
             Fidelity::Emt => {
                 let omega = self.omega(inp.omega_rad_s);
                 let emt = self.emt.as_mut().expect("EMT fidelity has a network");
-                let o = emt.step(dt, &inp.load, inp.v_inst)?;
+                let o = &mut self.emt_out;
+                emt.step_into(dt, &inp.load, inp.v_inst, o)?;
+                let out = &mut self.out;
                 let n = self.circuit.n();
-                let mut p = vec![0.0; n];
-                let mut q = vec![0.0; n];
+                out.p_w.resize(n, 0.0);
+                out.q_var.resize(n, 0.0);
                 let mut i_rms = 0.0;
                 for k in 0..n {
                     let m = self.meters[k].measure(o.v_out_v[k], o.i_s_a, omega, dt);
-                    p[k] = m.p_w;
-                    q[k] = m.q_var;
+                    out.p_w[k] = m.p_w;
+                    out.q_var[k] = m.q_var;
                     i_rms = m.i_rms_a;
                 }
                 let ml = self.load_meter.measure(o.v_pcc_v, o.i_s_a, omega, dt);
@@ -249,17 +302,13 @@ impl StringModel {
                     let mv = self.pcc_meter.measure(o.v_pcc_v, o.v_pcc_v, omega, dt);
                     mv.i_rms_a
                 };
-                self.out = NetOutputs {
-                    i_rms_a: i_rms,
-                    i_inst_a: o.i_s_a,
-                    p_w: p,
-                    q_var: q,
-                    v_out_inst_v: o.v_out_v,
-                    v_pcc_rms_v: v_pcc_rms,
-                    v_pcc_inst_v: o.v_pcc_v,
-                    p_load_w: ml.p_w,
-                    q_load_var: ml.q_var,
-                };
+                out.i_rms_a = i_rms;
+                out.i_inst_a = o.i_s_a;
+                set_all(&mut out.v_out_inst_v, o.v_out_v.iter().copied());
+                out.v_pcc_rms_v = v_pcc_rms;
+                out.v_pcc_inst_v = o.v_pcc_v;
+                out.p_load_w = ml.p_w;
+                out.q_load_var = ml.q_var;
             }
         }
         Ok(&self.out)

@@ -437,7 +437,9 @@ impl Fmi2Model for CascadedNetworkFmu {
             vr::P_LOAD => o.p_load_w,
             vr::Q_LOAD => o.q_load_var,
             _ => {
-                let (k, off) = self.split(vr).ok_or(format!("no Real variable {vr}"))?;
+                let (k, off) = self
+                    .split(vr)
+                    .ok_or_else(|| format!("no Real variable {vr}"))?;
                 let b = &self.branches[k - 1];
                 match off {
                     vr::L_LINE => b.l_line_h,
@@ -476,7 +478,9 @@ impl Fmi2Model for CascadedNetworkFmu {
             vr::R_LOAD => self.r_load = value,
             vr::L_LOAD => self.l_load = value,
             _ => {
-                let (k, off) = self.split(vr).ok_or(format!("no Real variable {vr}"))?;
+                let (k, off) = self
+                    .split(vr)
+                    .ok_or_else(|| format!("no Real variable {vr}"))?;
                 let b = &mut self.branches[k - 1];
                 let param = matches!(off, vr::L_LINE..=vr::R_D);
                 if param && value < 0.0 {
@@ -522,12 +526,12 @@ impl Fmi2Model for CascadedNetworkFmu {
         let Some(mut m) = self.model.take() else {
             return StepOutcome::Error("the network was not initialised".into());
         };
-        let r = m.step(h, &self.inputs()).cloned();
+        // `clone_from` reuses the output vectors: a step allocates nothing.
+        let r = m.step(h, &self.inputs()).map(|o| self.out.clone_from(o));
         let nominal = m.used_nominal_omega();
         self.model = Some(m);
         match r {
-            Ok(o) => {
-                self.out = o;
+            Ok(()) => {
                 if nominal && !self.warned_omega {
                     self.warned_omega = true;
                     return StepOutcome::Warning(format!(
