@@ -696,6 +696,7 @@ impl<M: Fmi2Model> Instance<M> {
     }
 
     /// Debug trace of a call (category `logCalls`).
+    #[inline]
     pub(crate) fn trace(&self, func: Func) {
         if self.logger.calls_enabled() {
             self.logger.emit(

@@ -191,6 +191,7 @@ impl Logger {
     }
 
     /// Whether the per-call trace (`logCalls`) is delivered now.
+    #[inline]
     pub(crate) fn calls_enabled(&self) -> bool {
         self.callback.is_some() && self.calls_index.is_some_and(|i| self.enabled[i])
     }

@@ -121,8 +121,10 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Measured costs: controller step (f32, f64), network step per fidelity and n, the FMU's
-    /// fmi2DoStep + fmi2GetReal through our importer, Case 1 co-simulation real-time factor.
+    /// Measured costs and their references: controller step (f32, f64), network step per
+    /// fidelity and n, fmi2DoStep + fmi2GetReal of each FMU and of a C reference FMU through
+    /// our importer, Case 1 real-time factors (co-simulation and native), the Python/SciPy
+    /// closed loop (--python), eigenvalues for 3, 100, 1000 DGs; JSON with the targets.
     Bench {
         /// Print JSON (the only output format).
         #[arg(long)]
@@ -133,6 +135,17 @@ enum Command {
         /// Use the FMUs in this folder instead of building them into a temporary one.
         #[arg(long)]
         fmus: Option<PathBuf>,
+        /// A Python with NumPy and SciPy: also time the same closed loop written in Python
+        /// (benches/python/phasor_closed_loop.py) and compare its results with ours.
+        #[arg(long)]
+        python: Option<PathBuf>,
+        /// Write the scaling plot (network step cost against n, log-log) to this SVG file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Run only these parts (comma-separated): controller, network, fmu, cosim, python,
+        /// stability.
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
     },
     /// The dispatch table g_i(I) the controllers use, as JSON.
     Table {
@@ -306,22 +319,47 @@ fn run(cli: Cli) -> Result<(), Failure> {
             json: _,
             quick,
             fmus,
+            python,
+            plot,
+            only,
         } => {
+            if let Some(bad) = only
+                .iter()
+                .find(|o| !packaging::bench::SECTIONS.contains(&o.as_str()))
+            {
+                return Err(Failure(format!(
+                    "--only: unknown part \"{bad}\" (known: {})",
+                    packaging::bench::SECTIONS.join(", ")
+                )));
+            }
+            if plot.is_some() && !only.is_empty() && !only.iter().any(|o| o == "network") {
+                return Err(Failure(
+                    "--plot needs the network part (--only network)".into(),
+                ));
+            }
             let cfg = design::Config::from_toml_str(simulate::PAPER_CONFIG)?;
-            // Without --fmus, the FMUs are built into a temporary folder removed afterwards.
+            // Scratch: the FMUs (without --fmus), the C reference FMU, the Python script.
             let tmp =
                 std::env::temp_dir().join(format!("cascade-fmu-bench-{}", std::process::id()));
             let dir = match &fmus {
                 Some(d) => d.clone(),
                 None => {
-                    fmu::build_all(&cfg, &tmp)?;
-                    tmp.clone()
+                    let d = tmp.join("fmus");
+                    fmu::build_all(&cfg, &d)?;
+                    d
                 }
             };
-            let v = packaging::bench::bench(&cfg, &dir, quick);
-            if fmus.is_none() {
-                let _ = std::fs::remove_dir_all(&tmp);
-            }
+            let opts = packaging::bench::Options {
+                quick,
+                fmus: dir,
+                python,
+                plot,
+                only,
+                work: tmp.clone(),
+                command: std::env::args().collect::<Vec<_>>().join(" "),
+            };
+            let v = packaging::bench::bench(&cfg, &opts);
+            let _ = std::fs::remove_dir_all(&tmp);
             say!("{}", serde_json::to_string_pretty(&v?).unwrap_or_default());
             Ok(())
         }

@@ -244,25 +244,23 @@ fn bench_smoke_run_reports_every_figure() {
         fmus.path().to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+    let plot = fmus.path().join("scaling.svg");
     let o = run(&[
         "bench",
         "--json",
         "--quick",
         "--fmus",
         fmus.path().to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let positive = |x: &serde_json::Value| x.as_f64().is_some_and(|x| x.is_finite() && x > 0.0);
-    assert!(positive(&v["controller_step_ns"]["f32"]) && positive(&v["controller_step_ns"]["f64"]));
-    assert!(positive(&v["dg_controller_fmu_do_step_get_real_ns"]));
-    for fid in ["phasor", "emt"] {
-        assert!(
-            positive(&v["case1_cosimulation_real_time_factor"][fid]),
-            "{v}"
-        );
+    for p in ["f32", "f64", "f32_instantaneous", "f64_instantaneous"] {
+        assert!(positive(&v["controller"]["ns_per_step"][p]), "{p}: {v}");
     }
-    let nets = v["network"].as_array().unwrap();
+    let nets = v["network"]["strings"].as_array().unwrap();
     assert_eq!(nets.len(), 2);
     for net in nets {
         for n in ["3", "10", "100", "1000"] {
@@ -270,4 +268,45 @@ fn bench_smoke_run_reports_every_figure() {
         }
         assert!(positive(&net["ratio_1000_over_10"]));
     }
+    for f in [
+        "DgController_phasor",
+        "DgController_emt",
+        "CascadedNetwork_phasor",
+        "CascadedNetwork_emt",
+        "Dahlquist_c_reference",
+    ] {
+        assert!(positive(&v["fmu"]["ns_per_call"][f]), "{f}: {}", v["fmu"]);
+    }
+    assert!(positive(&v["fmu"]["ratio_dg_controller_over_dahlquist"]));
+    let runs = v["cosim"]["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 3);
+    for r in runs {
+        assert!(positive(&r["fmu"]["real_time_factor"]), "{r}");
+        assert!(positive(&r["native"]["real_time_factor"]), "{r}");
+    }
+    // Without --python the reference loop is skipped, and says so.
+    assert!(v["python_reference"]["skipped"].is_string(), "{v}");
+    let eig = v["stability"]["runs"].as_array().unwrap();
+    assert!(eig.iter().any(|r| r["n"] == 100 && positive(&r["total_s"])));
+    // Every target has a measured figure.
+    let targets = v["targets"].as_array().unwrap();
+    assert!(targets.len() >= 6, "{targets:?}");
+    for t in targets {
+        assert!(positive(&t["measured"]) && t["met"].is_boolean(), "{t}");
+    }
+    assert!(v["machine"]["rustc"].as_str().unwrap().starts_with("rustc"));
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("emt"),
+        "{}",
+        &svg[..100]
+    );
+}
+
+#[test]
+fn bench_refuses_unknown_parts() {
+    let o = run(&["bench", "--json", "--only", "network,warp"]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("warp") && e.lines().count() == 1, "{e}");
 }

@@ -590,7 +590,9 @@ impl Fmi2Model for DgControllerFmu {
                 return StepOutcome::Error(e);
             }
         }
-        let law = self.law.expect("built above");
+        let Some(law) = self.law.as_ref() else {
+            return StepOutcome::Error("the law was not built".into());
+        };
         let curves = match curves_of(&self.flat) {
             Ok(c) => c,
             Err(e) => return StepOutcome::Error(e),
