@@ -70,50 +70,104 @@ pub fn system(
     Ok(sys)
 }
 
-/// What the FMUs show now, as a native snapshot.
-fn snapshot(sys: &System, n: usize, fid: Fidelity) -> Result<Snapshot, String> {
-    let g = |p: &str| sys.get_real(p).map_err(|e| e.to_string());
-    let mut out = Vec::with_capacity(n);
-    let mut p_w = Vec::with_capacity(n);
-    let mut q_var = Vec::with_capacity(n);
-    for k in 1..=n {
-        let d = |v: &str| g(&format!("DG{k}.{v}"));
-        let theta = d("theta")?;
-        let flags = match sys.get(&format!("DG{k}.flags")) {
-            Ok(importer::master::Value::Integer(x)) => x as u32,
-            _ => 0,
+/// The controller outputs a snapshot reads, in this order.
+const DG_OUTPUTS: [&str; 8] = ["f", "omega", "theta", "V_ref", "v_ref", "phi", "P_f", "Q_f"];
+
+/// The value references a snapshot reads, resolved once: per DG its outputs and `flags`, and
+/// the network's `P_k`, `Q_k` (all k), `I`, `P_load`, `Q_load`, `i` and the PCC voltage (RMS in
+/// phasor, instantaneous in EMT fidelity). One `fmi2GetReal` per instance per snapshot.
+struct Probes {
+    dg_names: Vec<String>,
+    dg_real: Vec<u32>,
+    dg_flags: Option<u32>,
+    net_real: Vec<u32>,
+    dg_buf: Vec<f64>,
+    net_buf: Vec<f64>,
+}
+
+impl Probes {
+    fn new(sys: &System, n: usize, fid: Fidelity) -> Result<Probes, String> {
+        let e = |x: &dyn std::fmt::Display| x.to_string();
+        let dg_names: Vec<String> = (1..=n).map(|k| format!("DG{k}")).collect();
+        let dg = sys.instance(&dg_names[0]).ok_or("no instance DG1")?.fmu();
+        let dg_real = DG_OUTPUTS
+            .iter()
+            .map(|v| dg.real_vr(v).map_err(|x| e(&x)))
+            .collect::<Result<Vec<u32>, String>>()?;
+        let dg_flags = dg.integer_vr("flags").ok();
+        let net = sys.instance("network").ok_or("no instance network")?.fmu();
+        let mut names: Vec<String> = (1..=n).map(|k| format!("P_{k}")).collect();
+        names.extend((1..=n).map(|k| format!("Q_{k}")));
+        let pcc = match fid {
+            Fidelity::Phasor => "V_pcc",
+            Fidelity::Emt => "v_pcc",
         };
-        out.push(Output {
-            f_hz: d("f")?,
-            omega_rad_s: d("omega")?,
-            theta_turns: theta / std::f64::consts::TAU,
-            theta_rad: theta,
-            v_ref_rms_v: d("V_ref")?,
-            v_ref_v: d("v_ref")?,
-            sin_theta: theta.sin(),
-            cos_theta: theta.cos(),
-            phi: d("phi")?,
-            p_f_w: d("P_f")?,
-            q_f_w: d("Q_f")?,
-            flags: Flags(flags),
-        });
-        p_w.push(g(&format!("network.P_{k}"))?);
-        q_var.push(g(&format!("network.Q_{k}"))?);
+        names.extend(["I", "P_load", "Q_load", "i", pcc].map(String::from));
+        let net_real = names
+            .iter()
+            .map(|v| net.real_vr(v).map_err(|x| e(&x)))
+            .collect::<Result<Vec<u32>, String>>()?;
+        Ok(Probes {
+            dg_names,
+            dg_buf: vec![0.0; dg_real.len()],
+            net_buf: vec![0.0; net_real.len()],
+            dg_real,
+            dg_flags,
+            net_real,
+        })
     }
-    Ok(Snapshot {
-        t_s: sys.time(),
-        out,
-        p_w,
-        q_var,
-        i_rms_a: g("network.I")?,
-        p_load_w: g("network.P_load")?,
-        q_load_var: g("network.Q_load")?,
-        i_inst_a: g("network.i")?,
-        v_pcc_v: match fid {
-            Fidelity::Phasor => g("network.V_pcc")?,
-            Fidelity::Emt => g("network.v_pcc")?,
-        },
-    })
+
+    /// What the FMUs show now, as a native snapshot.
+    fn snapshot(&mut self, sys: &System) -> Result<Snapshot, String> {
+        let n = self.dg_names.len();
+        let mut out = Vec::with_capacity(n);
+        for name in &self.dg_names {
+            let inst = sys
+                .instance(name)
+                .ok_or("a controller instance is missing")?;
+            inst.get_real_into(&self.dg_real, &mut self.dg_buf)
+                .map_err(|x| format!("reading {name}: {x}"))?;
+            let flags = self.dg_flags.map_or(0, |vr| {
+                let mut f = [0];
+                inst.get_integer_into(&[vr], &mut f)
+                    .map_or(0, |_| f[0] as u32)
+            });
+            // In DG_OUTPUTS order.
+            let v = &self.dg_buf;
+            let theta = v[2];
+            out.push(Output {
+                f_hz: v[0],
+                omega_rad_s: v[1],
+                theta_turns: theta / std::f64::consts::TAU,
+                theta_rad: theta,
+                v_ref_rms_v: v[3],
+                v_ref_v: v[4],
+                sin_theta: theta.sin(),
+                cos_theta: theta.cos(),
+                phi: v[5],
+                p_f_w: v[6],
+                q_f_w: v[7],
+                flags: Flags(flags),
+            });
+        }
+        let net = sys
+            .instance("network")
+            .ok_or("the network instance is missing")?;
+        net.get_real_into(&self.net_real, &mut self.net_buf)
+            .map_err(|x| format!("reading network: {x}"))?;
+        let b = &self.net_buf;
+        Ok(Snapshot {
+            t_s: sys.time(),
+            out,
+            p_w: b[..n].to_vec(),
+            q_var: b[n..2 * n].to_vec(),
+            i_rms_a: b[2 * n],
+            p_load_w: b[2 * n + 1],
+            q_load_var: b[2 * n + 2],
+            i_inst_a: b[2 * n + 3],
+            v_pcc_v: b[2 * n + 4],
+        })
+    }
 }
 
 /// Runs a scenario by co-simulation of the FMUs in `dir`; `progress` gets the fraction done.
@@ -137,9 +191,10 @@ pub fn run(
         .map(|(_, e, _)| ((e / dt).round() as u64).min(steps))
         .collect();
     let n = plant.n();
+    let mut probes = Probes::new(&sys, n, fid)?;
     let mut trace = Trace {
         names: sim::trace_names(n, fid),
-        rows: vec![sim::trace_row(plant, &snapshot(&sys, n, fid)?, fid)],
+        rows: vec![sim::trace_row(plant, &probes.snapshot(&sys)?, fid)],
     };
     let mut summary = Vec::new();
     let report_every = (steps / 100).max(1);
@@ -148,7 +203,7 @@ pub fn run(
             .map_err(|e| format!("at t = {} s: {e}", sys.time()))?;
         let end = ends.iter().position(|&e| e == k);
         if k % record_every == 0 || k == steps || end.is_some() {
-            let s = snapshot(&sys, n, fid)?;
+            let s = probes.snapshot(&sys)?;
             if k % record_every == 0 || k == steps {
                 trace.rows.push(sim::trace_row(plant, &s, fid));
             }

@@ -140,6 +140,10 @@ pub struct Loop<'a> {
     step: u64,
     dt: f64,
     last: Snapshot,
+    /// Scratch of every step (so that a step allocates nothing): the controllers' outputs and
+    /// the network's inputs taken from them.
+    outs: Vec<Output<f64>>,
+    net_in: [Vec<f64>; 4],
 }
 
 impl<'a> Loop<'a> {
@@ -202,14 +206,14 @@ impl<'a> Loop<'a> {
                 i_inst_a: 0.0,
                 v_pcc_v: 0.0,
             },
+            outs: Vec::with_capacity(n),
+            net_in: std::array::from_fn(|_| Vec::with_capacity(n)),
         };
-        let outs: Vec<Output<f64>> = lp
-            .laws
-            .iter()
-            .zip(&lp.states)
-            .map(|(l, s)| l.output(s))
-            .collect();
-        lp.network(0.0, &outs, None)?;
+        let mut outs = std::mem::take(&mut lp.outs);
+        outs.extend(lp.laws.iter().zip(&lp.states).map(|(l, s)| l.output(s)));
+        let r = lp.network(0.0, &outs, None);
+        lp.outs = outs;
+        r?;
         Ok(lp)
     }
 
@@ -239,15 +243,20 @@ impl<'a> Loop<'a> {
             p.cfg.grid.v_pcc_v,
             p.omega_nom(),
         );
-        let v: Vec<f64> = outs.iter().map(|o| o.v_ref_rms_v).collect();
-        let th: Vec<f64> = outs.iter().map(|o| o.theta_rad).collect();
-        let om: Vec<f64> = outs.iter().map(|o| o.omega_rad_s).collect();
-        let vi: Vec<f64> = outs.iter().map(|o| o.v_ref_v).collect();
+        let [v, th, om, vi] = &mut self.net_in;
+        let fill = |x: &mut Vec<f64>, f: fn(&Output<f64>) -> f64| {
+            x.clear();
+            x.extend(outs.iter().map(f));
+        };
+        fill(v, |o| o.v_ref_rms_v);
+        fill(th, |o| o.theta_rad);
+        fill(om, |o| o.omega_rad_s);
+        fill(vi, |o| o.v_ref_v);
         let inp = NetInputs {
-            v_rms: &v,
-            theta_rad: &th,
-            omega_rad_s: &om,
-            v_inst: &vi,
+            v_rms: v,
+            theta_rad: th,
+            omega_rad_s: om,
+            v_inst: vi,
             load,
         };
         let o = match dt {
@@ -264,19 +273,20 @@ impl<'a> Loop<'a> {
         }
         self.inst_v.clone_from(&o.v_out_inst_v);
         self.inst_i = o.i_inst_a;
-        self.last = Snapshot {
-            t_s: t,
-            out: outs.to_vec(),
-            p_w: o.p_w.clone(),
-            q_var: o.q_var.clone(),
-            i_rms_a: o.i_rms_a,
-            p_load_w: o.p_load_w,
-            q_load_var: o.q_load_var,
-            i_inst_a: o.i_inst_a,
-            v_pcc_v: match self.fidelity {
-                Fidelity::Phasor => o.v_pcc_rms_v,
-                Fidelity::Emt => o.v_pcc_inst_v,
-            },
+        // In place: the snapshot's vectors keep their allocations.
+        let last = &mut self.last;
+        last.t_s = t;
+        last.out.clear();
+        last.out.extend_from_slice(outs);
+        last.p_w.clone_from(&o.p_w);
+        last.q_var.clone_from(&o.q_var);
+        last.i_rms_a = o.i_rms_a;
+        last.p_load_w = o.p_load_w;
+        last.q_load_var = o.q_load_var;
+        last.i_inst_a = o.i_inst_a;
+        last.v_pcc_v = match self.fidelity {
+            Fidelity::Phasor => o.v_pcc_rms_v,
+            Fidelity::Emt => o.v_pcc_inst_v,
         };
         Ok(())
     }
@@ -284,7 +294,8 @@ impl<'a> Loop<'a> {
     /// One communication step: every controller steps with what it measures now, then the
     /// network follows the new references.
     pub fn advance(&mut self) -> Result<(), String> {
-        let mut outs = Vec::with_capacity(self.laws.len());
+        let mut outs = std::mem::take(&mut self.outs);
+        outs.clear();
         for k in 0..self.laws.len() {
             let o = match self.fidelity {
                 Fidelity::Phasor => {
@@ -302,6 +313,8 @@ impl<'a> Loop<'a> {
         }
         self.step += 1;
         let t = self.time();
-        self.network(t, &outs, Some(self.dt))
+        let r = self.network(t, &outs, Some(self.dt));
+        self.outs = outs;
+        r
     }
 }
