@@ -125,7 +125,7 @@ fn controller_section(cfg: &design::Config, quick: bool) -> Result<Value, String
 // ----- network ---------------------------------------------------------------------------------
 
 /// A string of `n` DGs with Table 1's filters and lines, loaded for about 2/3 of its rating.
-fn string_model(n: usize, fidelity: Fidelity) -> Result<(StringModel, Load), String> {
+pub fn string_model(n: usize, fidelity: Fidelity) -> Result<(StringModel, Load), String> {
     let branch = |k: usize| Branch {
         l_f_h: 1.5e-3,
         r_f_ohm: 0.4,
@@ -203,7 +203,7 @@ fn network_section(quick: bool) -> Result<Value, String> {
 // ----- FMU calls through the importer ----------------------------------------------------------
 
 /// Compiles the C reference FMU into `dir` and packs `dir/Dahlquist.fmu`.
-fn build_dahlquist(dir: &Path) -> Result<PathBuf, String> {
+pub fn build_dahlquist(dir: &Path) -> Result<PathBuf, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let src = dir.join("dahlquist.c");
     std::fs::write(&src, DAHLQUIST_C).map_err(|e| format!("{}: {e}", src.display()))?;
@@ -231,63 +231,86 @@ fn build_dahlquist(dir: &Path) -> Result<PathBuf, String> {
     Ok(fmu)
 }
 
-/// Per call of `fmi2DoStep(t, dt)` followed by `fmi2GetReal(output)`, ns: the loop a master
-/// runs, the same for every FMU. Parameters and inputs are set once, before and after
-/// initialisation.
-fn do_step_get_real_ns(
-    fmu_path: &Path,
-    params: &[(&str, MValue)],
-    inputs: &[(&str, f64)],
-    output: &str,
-    steps: usize,
-    reps: usize,
-) -> Result<f64, String> {
-    let e = |x: &dyn std::fmt::Display| format!("{}: {x}", fmu_path.display());
-    let fmu = importer::Fmu::open(fmu_path).map_err(|x| e(&x))?;
-    let inst = fmu.instantiate("bench", false, false).map_err(|x| e(&x))?;
-    for (name, v) in params {
-        let vr = fmu.vr(name).map_err(|x| e(&x))?.value_reference;
-        match v {
-            MValue::Real(x) => inst.set_real(&[vr], &[*x]).map(|_| ()),
-            MValue::Integer(x) => inst.set_integer(&[vr], &[*x]).map(|_| ()),
-            _ => Ok(()),
-        }
-        .map_err(|x| e(&x))?;
-    }
-    inst.setup_experiment(None, 0.0, None).map_err(|x| e(&x))?;
-    inst.enter_initialization_mode().map_err(|x| e(&x))?;
-    inst.exit_initialization_mode().map_err(|x| e(&x))?;
-    for (name, v) in inputs {
-        let vr = fmu.real_vr(name).map_err(|x| e(&x))?;
-        inst.set_real(&[vr], &[*v]).map_err(|x| e(&x))?;
-    }
-    let out_vr = [fmu.real_vr(output).map_err(|x| e(&x))?];
-    let dt = 1.0 / 12_800.0;
-    let mut t = 0.0;
-    let mut out = [0.0];
-    let ns = best_of(reps, || {
-        let t0 = Instant::now();
-        for _ in 0..steps {
-            inst.do_step(t, dt, true).map_err(|x| e(&x))?;
-            inst.get_real_into(&out_vr, &mut out).map_err(|x| e(&x))?;
-            t += dt;
-        }
-        Ok(t0.elapsed().as_secs_f64() * 1e9 / steps as f64)
-    })?;
-    std::hint::black_box(out);
-    Ok(ns)
+/// The loop a master runs on one FMU, the same for every FMU: `fmi2DoStep(t, 1/12800 s)`
+/// followed by `fmi2GetReal` of one output. Parameters are set before initialisation, inputs
+/// once after it.
+pub struct CallLoop {
+    inst: importer::Instance,
+    out_vr: [u32; 1],
+    out: [f64; 1],
+    t: f64,
+    dt: f64,
 }
 
-fn fmu_section(opts: &Options) -> Result<Value, String> {
-    let (steps, reps) = if opts.quick {
-        (20_000, 1)
-    } else {
-        (200_000, 5)
-    };
-    let dg = opts.fmus.join("DgController.fmu");
-    let net = opts.fmus.join("CascadedNetwork.fmu");
-    let phasor_in = [("I", 6.0), ("P", 177.0), ("Q", 60.0)];
-    let emt_in = [("v", 50.0), ("i", 8.0)];
+impl CallLoop {
+    pub fn new(
+        fmu_path: &Path,
+        params: &[(&str, MValue)],
+        inputs: &[(&str, f64)],
+        output: &str,
+    ) -> Result<CallLoop, String> {
+        let e = |x: &dyn std::fmt::Display| format!("{}: {x}", fmu_path.display());
+        let fmu = importer::Fmu::open(fmu_path).map_err(|x| e(&x))?;
+        let inst = fmu.instantiate("bench", false, false).map_err(|x| e(&x))?;
+        for (name, v) in params {
+            let vr = fmu.vr(name).map_err(|x| e(&x))?.value_reference;
+            match v {
+                MValue::Real(x) => inst.set_real(&[vr], &[*x]).map(|_| ()),
+                MValue::Integer(x) => inst.set_integer(&[vr], &[*x]).map(|_| ()),
+                _ => Ok(()),
+            }
+            .map_err(|x| e(&x))?;
+        }
+        inst.setup_experiment(None, 0.0, None).map_err(|x| e(&x))?;
+        inst.enter_initialization_mode().map_err(|x| e(&x))?;
+        inst.exit_initialization_mode().map_err(|x| e(&x))?;
+        for (name, v) in inputs {
+            let vr = fmu.real_vr(name).map_err(|x| e(&x))?;
+            inst.set_real(&[vr], &[*v]).map_err(|x| e(&x))?;
+        }
+        let out_vr = [fmu.real_vr(output).map_err(|x| e(&x))?];
+        Ok(CallLoop {
+            inst,
+            out_vr,
+            out: [0.0],
+            t: 0.0,
+            dt: 1.0 / 12_800.0,
+        })
+    }
+
+    /// One `fmi2DoStep` + `fmi2GetReal`; the output's value.
+    #[inline]
+    pub fn call(&mut self) -> Result<f64, String> {
+        let e = |x: importer::FmiError| x.to_string();
+        self.inst.do_step(self.t, self.dt, true).map_err(e)?;
+        self.inst
+            .get_real_into(&self.out_vr, &mut self.out)
+            .map_err(e)?;
+        self.t += self.dt;
+        Ok(self.out[0])
+    }
+
+    /// ns per call over `steps` calls.
+    pub fn ns_per_call(&mut self, steps: usize) -> Result<f64, String> {
+        let t0 = Instant::now();
+        let mut acc = 0.0;
+        for _ in 0..steps {
+            acc += self.call()?;
+        }
+        std::hint::black_box(acc);
+        Ok(t0.elapsed().as_secs_f64() * 1e9 / steps as f64)
+    }
+}
+
+/// The FMUs' [`CallLoop`]s by name, and the C reference's (or why it could not be built).
+pub type CallLoops = (Vec<(&'static str, CallLoop)>, Result<CallLoop, String>);
+
+/// The FMUs of `fmus` and the reference (built into `work`) as [`CallLoop`]s, named: the
+/// controller in both fidelities at an operating point of the paper's system, the network in
+/// both, and `Dahlquist_c_reference` (or the reason it could not be built).
+pub fn call_loops(fmus: &Path, work: &Path) -> Result<CallLoops, String> {
+    let dg = fmus.join("DgController.fmu");
+    let net = fmus.join("CascadedNetwork.fmu");
     let dg_params = |fid: i32| {
         vec![
             ("dg_index", MValue::Integer(2)),
@@ -305,34 +328,61 @@ fn fmu_section(opts: &Options) -> Result<Value, String> {
         })
         .collect();
     let net_in: Vec<(&str, f64)> = net_in.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-    let dg_phasor = do_step_get_real_ns(&dg, &dg_params(1), &phasor_in, "f", steps, reps)?;
-    let dg_emt = do_step_get_real_ns(&dg, &dg_params(2), &emt_in, "f", steps, reps)?;
     let net_params = |fid: i32| vec![("fidelity", MValue::Integer(fid))];
-    let net_phasor = do_step_get_real_ns(&net, &net_params(1), &net_in, "I", steps, reps)?;
-    let net_emt = do_step_get_real_ns(&net, &net_params(2), &net_in, "I", steps / 4, reps)?;
-    let reference = build_dahlquist(&opts.work.join("dahlquist")).and_then(|p| {
-        do_step_get_real_ns(
-            &p,
-            &[("k", MValue::Real(1.0))],
-            &[("u", 0.0)],
-            "x",
-            steps,
-            reps,
-        )
-    });
+    let phasor_in = [("I", 6.0), ("P", 177.0), ("Q", 60.0)];
+    let emt_in = [("v", 50.0), ("i", 8.0)];
+    let loops = vec![
+        (
+            "DgController_phasor",
+            CallLoop::new(&dg, &dg_params(1), &phasor_in, "f")?,
+        ),
+        (
+            "DgController_emt",
+            CallLoop::new(&dg, &dg_params(2), &emt_in, "f")?,
+        ),
+        (
+            "CascadedNetwork_phasor",
+            CallLoop::new(&net, &net_params(1), &net_in, "I")?,
+        ),
+        (
+            "CascadedNetwork_emt",
+            CallLoop::new(&net, &net_params(2), &net_in, "I")?,
+        ),
+    ];
+    // u = k: x tends to 1 instead of decaying into subnormal numbers (whose arithmetic is slow)
+    // over the many millions of calls criterion makes.
+    let reference = build_dahlquist(&work.join("dahlquist"))
+        .and_then(|p| CallLoop::new(&p, &[("k", MValue::Real(1.0))], &[("u", 1.0)], "x"));
+    Ok((loops, reference))
+}
+
+fn fmu_section(opts: &Options) -> Result<Value, String> {
+    let (steps, reps) = if opts.quick {
+        (20_000, 1)
+    } else {
+        (200_000, 5)
+    };
+    let (loops, reference) = call_loops(&opts.fmus, &opts.work)?;
+    let mut per_call = serde_json::Map::new();
+    for (name, mut l) in loops {
+        // The EMT network integrates 16 substeps per call: fewer calls for the same time.
+        let n = if name == "CascadedNetwork_emt" {
+            steps / 4
+        } else {
+            steps
+        };
+        per_call.insert(name.into(), json!(best_of(reps, || l.ns_per_call(n))?));
+    }
+    let dg = per_call["DgController_phasor"].as_f64().unwrap_or(f64::NAN);
     let mut v = json!({
-        "ns_per_call": {
-            "DgController_phasor": dg_phasor,
-            "DgController_emt": dg_emt,
-            "CascadedNetwork_phasor": net_phasor,
-            "CascadedNetwork_emt": net_emt,
-        },
-        "notes": "fmi2DoStep(t, 1/12800 s) + fmi2GetReal of one output (f, I, x) per call, through importer::Instance, inputs set once; Dahlquist: the C reference FMU (importer/tests/c-fmu/dahlquist.c, x' = -k x + u, one explicit Euler step), compiled with `$CC -O2` here",
+        "ns_per_call": per_call,
+        "notes": "fmi2DoStep(t, 1/12800 s) + fmi2GetReal of one output (f, I, x) per call, through importer::Instance, inputs set once; Dahlquist: the C reference FMU (importer/tests/c-fmu/dahlquist.c, x' = -k x + u with k = u = 1, one explicit Euler step), compiled with `$CC -O2` here",
     });
     match reference {
-        Ok(r) => {
-            v["ns_per_call"]["Dahlquist_c_reference"] = json!(r);
-            v["ratio_dg_controller_over_dahlquist"] = json!(dg_phasor / r);
+        Ok(mut r) => {
+            let ns = best_of(reps, || r.ns_per_call(steps))?;
+            v["ns_per_call"]["Dahlquist_c_reference"] = json!(ns);
+            v["ratio_dg_controller_over_dahlquist"] = json!(dg / ns);
         }
         Err(e) => v["reference_error"] = json!(e),
     }
@@ -342,7 +392,7 @@ fn fmu_section(opts: &Options) -> Result<Value, String> {
 // ----- Case 1 ----------------------------------------------------------------------------------
 
 /// Case 1 with another step and end time.
-fn case1(dt: f64, t_end: f64) -> Result<Scenario, String> {
+pub fn case1(dt: f64, t_end: f64) -> Result<Scenario, String> {
     let mut sc =
         Scenario::from_toml_str(crate::simulate::PAPER_CASE1).map_err(|e| e.to_string())?;
     sc.run.dt_s = dt;
