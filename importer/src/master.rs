@@ -24,13 +24,19 @@
 //! 6. the recorder takes its first row at `t_0`.
 //!
 //! **Gauss–Seidel step** `t → t + h`: for `k = 0, 1, …, n-1` in order:
-//! 1. each input function of instance `k` is evaluated at `t` (zero-order hold over the step) and
-//!    set;
-//! 2. each connected input of `k` is set from its source's output, read with `fmi2Get*` just
-//!    now: a source `j < k` has already done its `fmi2DoStep` of this macro step, so `k` sees
-//!    its output **at `t + h`**; a source `j ≥ k` (including `k` itself) has not, so `k` sees
+//! 1. each input function of instance `k` is evaluated at `t` (zero-order hold over the step);
+//! 2. the outputs that feed `k`'s connected inputs are read with `fmi2Get*` (one call per
+//!    source instance and type): a source `j < k` has already done its `fmi2DoStep` of this
+//!    macro step, so `k` sees its output **at `t + h`**; a source `j > k` has not, so `k` sees
 //!    its output **at `t`**;
-//! 3. `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)` on `k`.
+//! 3. all of `k`'s inputs are set, one `fmi2Set*` call per type: the input functions' values
+//!    (String ones each on its own), then the connected inputs in the order they were
+//!    connected;
+//! 4. `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)` on `k`.
+//!
+//! If `k` feeds one of its own inputs, steps 2–3 run as "set the input functions, then for each
+//! source in turn read it and set its connections", so that `k`'s own outputs (direct
+//! feedthrough) are read after the inputs set before them; `k` sees its own output at `t`.
 //!
 //! So instance `k`'s `doStep(t → t+h)` sees the outputs of instances `< k` at `t + h` and of
 //! instances `≥ k` at `t`. A native simulation reproduces this bit for bit by updating the
@@ -38,14 +44,18 @@
 //!
 //! **Jacobi step** `t → t + h`:
 //! 1. every connected source output of every instance is read (all at `t`: nobody has stepped);
-//! 2. for `k = 0, 1, …, n-1`: the input functions of `k` are evaluated at `t` and set, its
-//!    connected inputs are set from the values of 1., and `fmi2DoStep(t, h, true)` is called.
+//! 2. for `k = 0, 1, …, n-1`: the input functions of `k` are evaluated at `t`, all of `k`'s
+//!    inputs are set (input functions, then connections from the values of 1.; one `fmi2Set*`
+//!    call per type, as above), and `fmi2DoStep(t, h, true)` is called.
 //!
 //! So every instance sees every other instance's outputs at `t`.
 //!
 //! Values are transferred unchanged (an `f64` bit for bit, an `i32`, a `bool` as
-//! `fmi2True`/`fmi2False`). Several connections between the same pair of instances are batched
-//! into one `fmi2Get*`/`fmi2Set*` call per type, in the order they were connected.
+//! `fmi2True`/`fmi2False`). Several connections between the same pair of instances are read
+//! with one `fmi2Get*` call per type, in the order they were connected; the inputs of one
+//! instance are set with one `fmi2Set*` call per type. (Setting an input does not change
+//! another instance's outputs, so reading all sources before setting gives the same values
+//! as reading and setting source by source.)
 //!
 //! **Recording**: after initialisation (time `t_0`) and then after every `m`-th step
 //! ([`System::set_record_every`], default 1), every recorded variable is read with `fmi2Get*`
@@ -295,6 +305,26 @@ struct Transfer {
     buf: Buf,
 }
 
+/// Everything set on one instance before its `fmi2DoStep`, one buffer per type: the values of
+/// its Real/Integer/Boolean input functions first, then its connected inputs in transfer order.
+#[derive(Default)]
+struct InputBatch {
+    real_vrs: Vec<u32>,
+    real: Vec<f64>,
+    int_vrs: Vec<u32>,
+    int: Vec<i32>,
+    bool_vrs: Vec<u32>,
+    boolean: Vec<bool>,
+    /// Per input function of the instance (index in `System::inputs`): its slot in the buffer
+    /// of its type (String inputs have none: they are set one by one).
+    fn_slots: Vec<(usize, Option<usize>)>,
+    /// Per transfer into the instance: its first slot in the buffer of its type.
+    transfer_slots: Vec<(usize, usize)>,
+    /// A connection from the instance into itself: then each connection is read and set in
+    /// turn (its feedthrough must see the inputs set before), as without batching.
+    self_fed: bool,
+}
+
 /// Recorded variables of one instance and one type.
 struct RecGroup {
     node: usize,
@@ -328,6 +358,7 @@ pub struct System {
     transfers: Vec<Transfer>,
     transfers_into: Vec<Range<usize>>,
     inputs_of: Vec<Vec<usize>>,
+    batches: Vec<InputBatch>,
     rec_groups: Vec<RecGroup>,
     recorder: Recorder,
 }
@@ -367,6 +398,7 @@ impl System {
             transfers: Vec::new(),
             transfers_into: Vec::new(),
             inputs_of: Vec::new(),
+            batches: Vec::new(),
             rec_groups: Vec::new(),
             recorder: Recorder::default(),
         }
@@ -677,6 +709,34 @@ impl System {
         for (i, f) in self.inputs.iter().enumerate() {
             self.inputs_of[f.to.node].push(i);
         }
+        self.batches.clear();
+        for k in 0..n {
+            let mut b = InputBatch::default();
+            for &i in &self.inputs_of[k] {
+                let to = self.inputs[i].to;
+                let slot = match to.kind {
+                    Kind::Real => Some(push_slot(&mut b.real_vrs, &[to.vr])),
+                    Kind::Integer => Some(push_slot(&mut b.int_vrs, &[to.vr])),
+                    Kind::Boolean => Some(push_slot(&mut b.bool_vrs, &[to.vr])),
+                    Kind::String => None,
+                };
+                b.fn_slots.push((i, slot));
+            }
+            for i in self.transfers_into[k].clone() {
+                let t = &self.transfers[i];
+                b.self_fed |= t.src == k;
+                let slot = match t.buf {
+                    Buf::Real(_) => push_slot(&mut b.real_vrs, &t.dst_vrs),
+                    Buf::Integer(_) => push_slot(&mut b.int_vrs, &t.dst_vrs),
+                    Buf::Boolean(_) => push_slot(&mut b.bool_vrs, &t.dst_vrs),
+                };
+                b.transfer_slots.push((i, slot));
+            }
+            b.real = vec![0.0; b.real_vrs.len()];
+            b.int = vec![0; b.int_vrs.len()];
+            b.boolean = vec![false; b.bool_vrs.len()];
+            self.batches.push(b);
+        }
         self.rec_groups.clear();
         for (col, (_, p)) in self.recorded.iter().enumerate() {
             match self
@@ -756,6 +816,57 @@ impl System {
             let value = (self.inputs[i].f)(t);
             let input = &self.inputs[i];
             self.set_value(input.to, &value, &input.path)?;
+        }
+        Ok(())
+    }
+
+    /// Sets every input of `node` for the step from `t` (see the module docs): input functions
+    /// evaluated at `t`, connected inputs from the transfer buffers (read just before by the
+    /// caller), one `fmi2Set*` call per type.
+    fn set_batched(&mut self, node: usize, t: f64, read_now: bool) -> Result<()> {
+        let mut b = std::mem::take(&mut self.batches[node]);
+        let r = self.fill_batch(&mut b, t, read_now);
+        let r = r.and_then(|()| self.write_batch(node, &b));
+        self.batches[node] = b;
+        r
+    }
+
+    fn fill_batch(&mut self, b: &mut InputBatch, t: f64, read_now: bool) -> Result<()> {
+        for &(i, slot) in &b.fn_slots {
+            let value = (self.inputs[i].f)(t);
+            let input = &self.inputs[i];
+            match (slot, &value, input.to.kind) {
+                (Some(s), Value::Real(x), Kind::Real) => b.real[s] = *x,
+                (Some(s), Value::Integer(x), Kind::Integer) => b.int[s] = *x,
+                (Some(s), Value::Boolean(x), Kind::Boolean) => b.boolean[s] = *x,
+                // String inputs, and values of the wrong type (refused there).
+                _ => self.set_value(input.to, &value, &input.path)?,
+            }
+        }
+        for &(i, s) in &b.transfer_slots {
+            if read_now {
+                self.read_transfer(i)?;
+            }
+            match &self.transfers[i].buf {
+                Buf::Real(v) => b.real[s..s + v.len()].copy_from_slice(v),
+                Buf::Integer(v) => b.int[s..s + v.len()].copy_from_slice(v),
+                Buf::Boolean(v) => b.boolean[s..s + v.len()].copy_from_slice(v),
+            }
+        }
+        Ok(())
+    }
+
+    fn write_batch(&self, node: usize, b: &InputBatch) -> Result<()> {
+        let inst = &self.nodes[node].instance;
+        let e = |e| self.fmi(node, "setting inputs", e);
+        if !b.real_vrs.is_empty() {
+            inst.set_real(&b.real_vrs, &b.real).map_err(e)?;
+        }
+        if !b.int_vrs.is_empty() {
+            inst.set_integer(&b.int_vrs, &b.int).map_err(e)?;
+        }
+        if !b.bool_vrs.is_empty() {
+            inst.set_boolean(&b.bool_vrs, &b.boolean).map_err(e)?;
         }
         Ok(())
     }
@@ -881,13 +992,18 @@ impl System {
                 self.read_transfer(i)?;
             }
         }
+        let gauss_seidel = self.algorithm == Algorithm::GaussSeidel;
         for k in 0..n {
-            self.apply_inputs(k, t)?;
-            for i in self.transfers_into[k].clone() {
-                if self.algorithm == Algorithm::GaussSeidel {
-                    self.read_transfer(i)?;
+            if self.batches[k].self_fed {
+                self.apply_inputs(k, t)?;
+                for i in self.transfers_into[k].clone() {
+                    if gauss_seidel {
+                        self.read_transfer(i)?;
+                    }
+                    self.write_transfer(i)?;
                 }
-                self.write_transfer(i)?;
+            } else {
+                self.set_batched(k, t, gauss_seidel)?;
             }
             self.nodes[k]
                 .instance
@@ -1081,6 +1197,13 @@ impl Recorder {
     pub fn save_csv(&self, path: impl AsRef<Path>) -> io::Result<()> {
         self.write_csv(BufWriter::new(File::create(path)?))
     }
+}
+
+/// Appends `vrs` to a batch's value references; the slot of the first.
+fn push_slot(dst: &mut Vec<u32>, vrs: &[u32]) -> usize {
+    let slot = dst.len();
+    dst.extend_from_slice(vrs);
+    slot
 }
 
 fn csv_field(s: &str) -> String {

@@ -194,6 +194,39 @@ fn input_functions_are_held_over_each_step() {
     );
 }
 
+/// An instance feeding its own input through its direct feedthrough (y = x + u → u) sees its
+/// output at t: u takes y = x + u of the step's start, next to an input function on another
+/// input. Both algorithms agree.
+#[test]
+fn an_instance_feeding_itself_reads_its_own_output_at_t() {
+    let t = dahlquist_fmu();
+    for algorithm in [Algorithm::GaussSeidel, Algorithm::Jacobi] {
+        let fmu = Fmu::open(&t.path).unwrap();
+        let mut sys = System::new().with_algorithm(algorithm);
+        sys.add("a", fmu.instantiate("a", false, false).unwrap())
+            .unwrap();
+        sys.connect("a.y", "a.u").unwrap();
+        sys.set_input_value_fn("a.offset", |t| Value::Integer(if t > 0.05 { 3 } else { 0 }))
+            .unwrap();
+        sys.record("a.x").unwrap();
+        sys.record("a.u").unwrap();
+        sys.record("a.steps").unwrap();
+        sys.simulate(0.0, 2.0 * H, H).unwrap();
+        // Initialisation: u = y = x0 + 0 = 1.
+        let u1 = 1.0 + 1.0;
+        let x1 = euler(1.0, 1.0, u1);
+        let u2 = x1 + u1;
+        let x2 = euler(x1, 1.0, u2);
+        assert_eq!(column(&sys, "a.u"), vec![1.0, u1, u2], "{algorithm:?}");
+        assert_eq!(column(&sys, "a.x"), vec![1.0, x1, x2], "{algorithm:?}");
+        assert_eq!(
+            column(&sys, "a.steps"),
+            vec![0.0, 1.0, 5.0],
+            "{algorithm:?}"
+        );
+    }
+}
+
 #[test]
 fn recorder_writes_csv_and_honours_record_every() {
     let t = dahlquist_fmu();
