@@ -461,7 +461,9 @@ impl Fmi2Model for CascadedNetworkFmu {
             vr::P_LOAD => o.p_load_w,
             vr::Q_LOAD => o.q_load_var,
             _ => {
-                let (k, off) = self.split(vr).ok_or(format!("no Real variable {vr}"))?;
+                let (k, off) = self
+                    .split(vr)
+                    .ok_or_else(|| format!("no Real variable {vr}"))?;
                 let b = &self.branches[k - 1];
                 match off {
                     vr::L_LINE => b.l_line_h,
@@ -500,7 +502,9 @@ impl Fmi2Model for CascadedNetworkFmu {
             vr::R_LOAD => self.r_load = value,
             vr::L_LOAD => self.l_load = value,
             _ => {
-                let (k, off) = self.split(vr).ok_or(format!("no Real variable {vr}"))?;
+                let (k, off) = self
+                    .split(vr)
+                    .ok_or_else(|| format!("no Real variable {vr}"))?;
                 let b = &mut self.branches[k - 1];
                 let param = matches!(off, vr::L_LINE..=vr::R_D);
                 if param && value < 0.0 {
@@ -546,16 +550,22 @@ impl Fmi2Model for CascadedNetworkFmu {
         let Some(mut m) = self.model.take() else {
             return StepOutcome::Error("the network was not initialised".into());
         };
-        let r = m.step(h, &self.inputs()).cloned();
+        // `clone_from` reuses the output vectors: a step allocates nothing. A solution that
+        // is not finite is not taken over: the outputs keep their values before the step.
+        let r = m.step(h, &self.inputs()).map(|o| match non_finite(o) {
+            Some(bad) => Some(bad),
+            None => {
+                self.out.clone_from(o);
+                None
+            }
+        });
         let nominal = m.used_nominal_omega();
         self.model = Some(m);
         match r {
-            Ok(o) if non_finite(&o).is_some() => StepOutcome::Error(format!(
-                "the network's solution is not finite ({}): an input or parameter is outside any physical range; the outputs keep their values before the step",
-                non_finite(&o).unwrap_or_default()
+            Ok(Some(bad)) => StepOutcome::Error(format!(
+                "the network's solution is not finite ({bad}): an input or parameter is outside any physical range; the outputs keep their values before the step"
             )),
-            Ok(o) => {
-                self.out = o;
+            Ok(None) => {
                 if nominal && !self.warned_omega {
                     self.warned_omega = true;
                     return StepOutcome::Warning(format!(
