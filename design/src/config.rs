@@ -460,18 +460,30 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Confi
         message: toml_message(text, &e),
     })?;
     serde_path_to_error::deserialize(value).map_err(|e| {
-        let key = e.path().to_string();
+        let key = one_line(&e.path().to_string());
         ConfigError {
             key: if key == "." { String::new() } else { key },
-            message: e
-                .into_inner()
-                .to_string()
-                .lines()
-                .next()
-                .unwrap_or_default()
-                .to_string(),
+            // Messages quote the offending key or value, which may hold a newline.
+            message: one_line(&e.into_inner().to_string()),
         }
     })
+}
+
+/// `s` on one line: control characters (newlines, tabs, …) quoted from the input are written as
+/// escapes (`\n`), so that an error message stays one line.
+pub fn one_line(s: &str) -> String {
+    if !s.chars().any(char::is_control) {
+        return s.to_string();
+    }
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// A text file's contents, or an error naming the file.
@@ -487,9 +499,12 @@ fn toml_message(text: &str, e: &toml::de::Error) -> String {
     let msg = e.message().lines().next().unwrap_or("syntax error").trim();
     match e.span() {
         Some(span) => {
-            let before = &text[..span.start.min(text.len())];
+            let before = text.get(..span.start.min(text.len())).unwrap_or(text);
             let line = before.matches('\n').count() + 1;
-            let col = before.len() - before.rfind('\n').map_or(0, |p| p + 1) + 1;
+            let col = before[before.rfind('\n').map_or(0, |p| p + 1)..]
+                .chars()
+                .count()
+                + 1;
             format!("TOML syntax error at line {line}, column {col}: {msg}")
         }
         None => format!("TOML syntax error: {msg}"),

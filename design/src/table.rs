@@ -1,6 +1,7 @@
 //! Dispatch tables: the share curves `ξ_i(P_L)` and `g_i(I) = ξ_i(V_PCC·I)` as the
 //! piecewise-linear tables the controller core evaluates.
 
+use crate::config::one_line;
 use crate::dispatch::{DispatchError, Problem};
 use controller::{CurveError, Curves, Real};
 use serde::{Deserialize, Serialize};
@@ -242,7 +243,7 @@ impl DispatchTable {
 
     pub fn from_json(s: &str) -> Result<Self, TableError> {
         let t: DispatchTable =
-            serde_json::from_str(s).map_err(|e| TableError::Invalid(e.to_string()))?;
+            serde_json::from_str(s).map_err(|e| TableError::Invalid(one_line(&e.to_string())))?;
         t.check()?;
         Ok(t)
     }

@@ -129,3 +129,21 @@ fn inner_voltage_loop_removes_the_filter_from_the_network() {
         "the filter values stay in the configuration"
     );
 }
+
+/// Found by `fuzz/run.sh` (dispatch_table, kept as a corpus input): a key holding a newline
+/// was quoted verbatim, so the error message had two lines. Control characters are escaped.
+#[test]
+fn quoted_newlines_in_bad_input_keep_errors_on_one_line() {
+    let e = design::DispatchTable::from_json("{\n\"fosm\\\\\\nf^qmes\"0\t\t\u{8}\t2")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unknown field") && e.contains("fosm"), "{e}");
+    assert!(!e.contains('\n') && !e.contains('\u{8}'), "one line: {e:?}");
+
+    let e = err(&GOOD.replace("[grid]\n", "[grid]\n\"v_pcc\\nv\" = 1.0\n"));
+    assert!(e.starts_with("grid") && e.contains("v_pcc\\nv"), "{e}");
+    assert!(!e.contains('\n'), "one line: {e:?}");
+    // A syntax error after a multi-byte character: the column counts characters.
+    let e = err("# é\n[grid]\nv = \"é\" x");
+    assert!(e.contains("line 3, column 9"), "{e}");
+}

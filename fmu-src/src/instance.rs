@@ -617,17 +617,11 @@ impl<M: Fmi2Model> Instance<M> {
     }
 
     pub(crate) fn serialize(snap: &Snapshot<M>) -> Vec<u8> {
-        let mut payload = Vec::new();
-        snap.model.serialize_state(&mut payload);
-        snapshot::encode(&snap.guid, &snap.layer, &payload)
+        snapshot::serialize(&snap.guid, &snap.layer, &snap.model)
     }
 
     pub(crate) fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, String> {
-        let (layer, payload) = snapshot::decode(bytes, &self.ctor.guid)?;
-        let mut model = self.model.clone();
-        model
-            .deserialize_state(payload)
-            .map_err(|e| format!("the model rejected the serialized state: {e}"))?;
+        let (layer, model) = snapshot::deserialize(bytes, &self.ctor.guid, &self.model)?;
         if !self.index.built_from(model.variables()) {
             VarIndex::build(model.variables())
                 .map_err(|e| format!("the deserialized model's variable table is invalid: {e}"))?;

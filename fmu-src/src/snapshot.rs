@@ -27,7 +27,12 @@
 //! another FMU, or of another interface type of this one, has another GUID), the state code, the
 //! flags, the times, and that the payload length fills the record exactly. Only then is the
 //! payload handed to the model, which must check its own structure.
+//!
+//! [`serialize`] and [`deserialize`] are the whole byte-level path of `fmi2SerializeFMUstate` and
+//! `fmi2DeSerializeFMUstate` (the FMI functions add only the pointer handling). They are public
+//! so that the fuzz targets in `fuzz/` run exactly this code on arbitrary bytes.
 
+use crate::model::Fmi2Model;
 use crate::state::State;
 
 /// The 8 magic bytes at the start of a serialised FMU state.
@@ -43,20 +48,27 @@ const FLAGS_KNOWN: u8 = FLAG_SETUP | FLAG_STOP | FLAG_TOL | FLAG_TERMINATE;
 
 /// The layer's part of an instance's state: restored by `fmi2SetFMUstate` together with the model.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct LayerState {
+pub struct LayerState {
+    /// The FMI state of the instance.
     pub state: State,
     /// The FMU's time: the start time until the first step, then the end of the last
     /// (partially) completed step (= `fmi2LastSuccessfulTime`).
     pub time: f64,
+    /// Start time of `fmi2SetupExperiment` (0 before it).
     pub start_time: f64,
+    /// Stop time, when defined.
     pub stop_time: Option<f64>,
+    /// Tolerance, when defined.
     pub tolerance: Option<f64>,
+    /// Whether `fmi2SetupExperiment` was called.
     pub setup_done: bool,
+    /// Whether the model asked to terminate.
     pub terminate_requested: bool,
 }
 
 impl LayerState {
-    pub(crate) fn fresh() -> Self {
+    /// The state right after `fmi2Instantiate`.
+    pub fn fresh() -> Self {
         LayerState {
             state: State::Instantiated,
             time: 0.0,
@@ -100,8 +112,8 @@ pub fn crc32(bytes: &[u8]) -> u32 {
     c ^ 0xFFFF_FFFF
 }
 
-/// Writes a serialised state.
-pub(crate) fn encode(guid: &str, layer: &LayerState, payload: &[u8]) -> Vec<u8> {
+/// Writes a serialised state around a model's payload.
+pub fn encode(guid: &str, layer: &LayerState, payload: &[u8]) -> Vec<u8> {
     let total = 8 + 4 + 8 + 4 + guid.len() + 1 + 1 + 8 * 4 + 8 + payload.len() + 4;
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(&SERIAL_MAGIC);
@@ -181,10 +193,7 @@ impl<'a> Cursor<'a> {
 const MIN_LEN: usize = 8 + 4 + 8 + 4 + 1 + 1 + 32 + 8 + 4;
 
 /// Checks a serialised state and returns the layer state and the model's payload.
-pub(crate) fn decode<'a>(
-    buf: &'a [u8],
-    expected_guid: &str,
-) -> Result<(LayerState, &'a [u8]), String> {
+pub fn decode<'a>(buf: &'a [u8], expected_guid: &str) -> Result<(LayerState, &'a [u8]), String> {
     if buf.len() < 8 || buf[..8] != SERIAL_MAGIC {
         return Err(if buf.len() < 8 {
             format!(
@@ -297,6 +306,30 @@ pub(crate) fn decode<'a>(
         },
         payload,
     ))
+}
+
+/// The serialised form of an FMU state: `model`'s payload in a record for `guid`
+/// (`fmi2SerializeFMUstate`).
+pub fn serialize<M: Fmi2Model>(guid: &str, layer: &LayerState, model: &M) -> Vec<u8> {
+    let mut payload = Vec::new();
+    model.serialize_state(&mut payload);
+    encode(guid, layer, &payload)
+}
+
+/// Reads a serialised FMU state (`fmi2DeSerializeFMUstate`): the record's checks against
+/// `guid`, then the model's own parser on a clone of `current` (the instance's model). Any
+/// byte sequence gives `Ok` or `Err`, never a panic.
+pub fn deserialize<M: Fmi2Model>(
+    buf: &[u8],
+    guid: &str,
+    current: &M,
+) -> Result<(LayerState, M), String> {
+    let (layer, payload) = decode(buf, guid)?;
+    let mut model = current.clone();
+    model
+        .deserialize_state(payload)
+        .map_err(|e| format!("the model rejected the serialized state: {e}"))?;
+    Ok((layer, model))
 }
 
 #[cfg(test)]

@@ -186,7 +186,12 @@ impl Emt {
 
     fn substep(&mut self, d: &Discretisation, u0: &[f64], u1: &[f64]) {
         let a = 0.5 * d.h;
-        let g0 = self.g(d, u0);
+        let open = d.load.is_open();
+        if open {
+            // An open circuit interrupts the string current at once (an ideal switch).
+            self.state.i_s_a = 0.0;
+        }
+        let g0 = if open { 0.0 } else { self.g(d, u0) };
         let s = &mut self.state;
         let i_s = s.i_s_a;
         let mut g_plus0 = 0.0;
@@ -208,7 +213,9 @@ impl Emt {
                 g_plus0 += u1[k];
             }
         }
-        let i_new = if d.l_tot > 0.0 {
+        let i_new = if open {
+            0.0
+        } else if d.l_tot > 0.0 {
             (d.l_tot * i_s + a * g0 + a * g_plus0) / (d.l_tot - a * d.g1)
         } else {
             -g_plus0 / d.g1
@@ -288,7 +295,8 @@ impl Emt {
 
     fn outputs(&self, d: &Discretisation, u: &[f64]) -> Outputs {
         let s = &self.state;
-        let di_dt = if d.l_tot > 0.0 {
+        let open = d.load.is_open();
+        let di_dt = if d.l_tot > 0.0 && !open {
             self.g(d, u) / d.l_tot
         } else {
             0.0
@@ -306,11 +314,17 @@ impl Emt {
                 }
             })
             .collect();
+        // Open circuit: no current, so no drop on the lines; the PCC sees the sum.
+        let v_pcc_v = if open {
+            v_out_v.iter().sum()
+        } else {
+            d.load.r_ohm * s.i_s_a + d.load.l_h * di_dt
+        };
         Outputs {
             i_s_a: s.i_s_a,
             p_w: v_out_v.iter().map(|v| v * s.i_s_a).collect(),
             v_out_v,
-            v_pcc_v: d.load.r_ohm * s.i_s_a + d.load.l_h * di_dt,
+            v_pcc_v,
         }
     }
 }

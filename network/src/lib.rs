@@ -32,7 +32,9 @@ pub struct Branch {
     pub r_line_ohm: f64,
 }
 
-/// The load at the PCC: `R_x` in series with `L_x`.
+/// The load at the PCC: `R_x` in series with `L_x`. `r_ohm = +∞` is an open circuit (no
+/// load: the string current is 0); `r_ohm = l_h = 0` a short circuit at the PCC (the current
+/// is limited by the filters and lines only).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Load {
     pub r_ohm: f64,
@@ -40,6 +42,22 @@ pub struct Load {
 }
 
 impl Load {
+    /// No load: an open circuit.
+    pub const OPEN: Load = Load {
+        r_ohm: f64::INFINITY,
+        l_h: 0.0,
+    };
+
+    /// Whether this is an open circuit (`r_ohm = +∞`).
+    pub fn is_open(&self) -> bool {
+        self.r_ohm == f64::INFINITY
+    }
+
+    /// Whether this is a short circuit at the PCC (`r_ohm = l_h = 0`).
+    pub fn is_short(&self) -> bool {
+        self.r_ohm == 0.0 && self.l_h == 0.0
+    }
+
     /// The series R–L load that draws `p_w + j·q_var` at `v_rms` and angular frequency
     /// `omega_rad_s` (`q_var ≥ 0`).
     pub fn from_power(p_w: f64, q_var: f64, v_rms: f64, omega_rad_s: f64) -> Load {
@@ -106,8 +124,10 @@ impl Circuit {
     }
 }
 
-/// Checks a load.
+/// Checks a load: `r_ohm` ≥ 0 or `+∞` (open circuit), `l_h` finite and ≥ 0.
 pub fn check_load(load: &Load) -> Result<(), CircuitError> {
-    check_value(load.r_ohm, "load r_ohm")?;
+    if !load.is_open() {
+        check_value(load.r_ohm, "load r_ohm")?;
+    }
     check_value(load.l_h, "load l_h")
 }

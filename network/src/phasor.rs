@@ -88,6 +88,19 @@ impl Circuit {
             e += v;
             z += th[k].z_th + Complex64::new(b.r_line_ohm, omega_rad_s * b.l_line_h);
         }
+        if load.is_open() {
+            // No current: every DG shows its open-circuit voltage, the PCC their sum.
+            return Ok(Solution {
+                i: Complex64::new(0.0, 0.0),
+                i_rms_a: 0.0,
+                p_w: vec![0.0; n],
+                q_var: vec![0.0; n],
+                v_out: src,
+                v_pcc: e,
+                p_load_w: 0.0,
+                q_load_var: 0.0,
+            });
+        }
         if z.norm() == 0.0 {
             return Err(CircuitError(
                 "the string has zero impedance (short circuit with no line or filter)".into(),

@@ -75,6 +75,38 @@ pub struct StringModel {
     used_nominal_omega: bool,
 }
 
+/// The first output that is not a finite number, by name.
+fn first_non_finite(o: &NetOutputs) -> Option<String> {
+    let scalars = [
+        ("I", o.i_rms_a),
+        ("i", o.i_inst_a),
+        ("V_pcc", o.v_pcc_rms_v),
+        ("v_pcc", o.v_pcc_inst_v),
+        ("P_load", o.p_load_w),
+        ("Q_load", o.q_load_var),
+    ];
+    if let Some((name, x)) = scalars.iter().find(|(_, x)| !x.is_finite()) {
+        return Some(format!("{name} = {x}"));
+    }
+    for (name, v) in [("P", &o.p_w), ("Q", &o.q_var), ("v", &o.v_out_inst_v)] {
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            return Some(format!("{name}_{} = {}", k + 1, v[k]));
+        }
+    }
+    None
+}
+
+/// Refuses outputs that are not finite (inputs far beyond the circuit's range overflow).
+fn finite_or_err(o: NetOutputs) -> Result<NetOutputs, CircuitError> {
+    match first_non_finite(&o) {
+        None => Ok(o),
+        Some(what) => Err(CircuitError(format!(
+            "the network's solution is not finite ({what}): the inputs are beyond what the \
+             circuit can represent"
+        ))),
+    }
+}
+
 fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len().max(1) as f64
 }
@@ -202,7 +234,7 @@ impl StringModel {
         let s = self
             .circuit
             .solve_phasor(inp.v_rms, inp.theta_rad, omega, &inp.load)?;
-        self.out = NetOutputs {
+        self.out = finite_or_err(NetOutputs {
             i_rms_a: s.i_rms_a,
             i_inst_a: SQRT_2 * s.i.im,
             v_out_inst_v: s.v_out.iter().map(|v| SQRT_2 * v.im).collect(),
@@ -212,7 +244,7 @@ impl StringModel {
             v_pcc_inst_v: SQRT_2 * s.v_pcc.im,
             p_load_w: s.p_load_w,
             q_load_var: s.q_load_var,
-        };
+        })?;
         Ok(())
     }
 
@@ -226,6 +258,8 @@ impl StringModel {
     }
 
     /// Advances over `[t, t + dt]` with the inputs held; returns the outputs at `t + dt`.
+    /// Outputs that would not be finite (inputs far beyond the circuit's range) are an error;
+    /// the model is then unusable (an FMU in *error*) until its state is set again.
     pub fn step(&mut self, dt: f64, inp: &NetInputs<'_>) -> Result<&NetOutputs, CircuitError> {
         self.check(inp)?;
         match self.fidelity {
@@ -249,7 +283,7 @@ impl StringModel {
                     let mv = self.pcc_meter.measure(o.v_pcc_v, o.v_pcc_v, omega, dt);
                     mv.i_rms_a
                 };
-                self.out = NetOutputs {
+                self.out = finite_or_err(NetOutputs {
                     i_rms_a: i_rms,
                     i_inst_a: o.i_s_a,
                     p_w: p,
@@ -259,7 +293,7 @@ impl StringModel {
                     v_pcc_inst_v: o.v_pcc_v,
                     p_load_w: ml.p_w,
                     q_load_var: ml.q_var,
-                };
+                })?;
             }
         }
         Ok(&self.out)

@@ -91,12 +91,16 @@ pub fn summarise(plant: &Plant, t_start: f64, t_end: f64, s: &Snapshot) -> Inter
     let f: Vec<f64> = s.out.iter().map(|o| o.f_hz).collect();
     let f_max = f.iter().cloned().fold(f64::MIN, f64::max);
     let f_min = f.iter().cloned().fold(f64::MAX, f64::min);
-    let share_error = s
-        .p_w
-        .iter()
-        .zip(&s.out)
-        .map(|(p, o)| (p / total - o.phi).abs())
-        .fold(0.0, f64::max);
+    // Undefined (NaN, `null` in summary.json) when no power flows (open circuit).
+    let share_error = if total != 0.0 {
+        s.p_w
+            .iter()
+            .zip(&s.out)
+            .map(|(p, o)| (p / total - o.phi).abs())
+            .fold(0.0, f64::max)
+    } else {
+        f64::NAN
+    };
     IntervalSummary {
         t_start,
         t_end,

@@ -6,6 +6,7 @@ use std::path::Path;
 
 /// `[[load]]`: from `t_start_s` on, a series R–L load given either as `r_ohm`/`l_h`, or as
 /// the power `p_w`/`q_var` it draws at the rated PCC voltage and nominal frequency.
+/// `r_ohm = inf` is an open circuit (no load), `r_ohm = 0` without `l_h` a short circuit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadSpec {
@@ -107,7 +108,15 @@ impl Scenario {
                     "give either r_ohm (and l_h) or p_w (and q_var)",
                 );
             }
-            for (v, n) in [(l.r_ohm, "r_ohm"), (l.l_h, "l_h"), (l.q_var, "q_var")] {
+            if let Some(r) = l.r_ohm {
+                if r.is_nan() || r < 0.0 {
+                    return fail(
+                        key("r_ohm"),
+                        format!("{r} must be >= 0 (inf: open circuit, 0: short circuit)"),
+                    );
+                }
+            }
+            for (v, n) in [(l.l_h, "l_h"), (l.q_var, "q_var")] {
                 if let Some(v) = v {
                     if !(v.is_finite() && v >= 0.0) {
                         return fail(key(n), format!("{v} must be finite and >= 0"));

@@ -23,7 +23,8 @@ pub struct IntervalSummary {
     pub tagc_gap: f64,
     /// `max f − min f` over the DGs, Hz: the synchronisation error.
     pub f_spread_hz: f64,
-    /// `max |P_i/ΣP − φ_i|`: how far the power shares are from the controllers' φ.
+    /// `max |P_i/ΣP − φ_i|`: how far the power shares are from the controllers' φ; NaN
+    /// (`null` in JSON) when no power flows (`ΣP = 0`, an open circuit).
     pub share_error: f64,
     /// Whether the interval ended synchronised (`f_spread_hz ≤ 1e-6`).
     pub synchronised: bool,

@@ -163,7 +163,7 @@ pub fn variables(d: &NetworkDefaults) -> Vec<VarDef> {
         VarDef::parameter("h_max", vr::H_MAX, real("s", Some(H_MAX_DEFAULT_S)))
             .describe("EMT: longest internal integration step (trapezoidal rule)"),
         VarDef::input("R_load", vr::R_LOAD, real("Ohm", Some(d.r_load_ohm)))
-            .describe("Load resistance (series R-L load at the PCC)"),
+            .describe("Load resistance (series R-L load at the PCC); inf = open circuit (no load), R_load = L_load = 0 = short circuit (both warned)"),
         VarDef::input("L_load", vr::L_LOAD, real("H", Some(d.l_load_h)))
             .describe("Load inductance"),
     ];
@@ -313,6 +313,17 @@ pub struct CascadedNetworkFmu {
     omega_nom: f64,
     /// Whether the nominal-frequency fallback has been reported.
     warned_omega: bool,
+    /// The load fault reported with a warning (reported again when it newly appears).
+    load_fault: Option<LoadFault>,
+}
+
+/// A load at a limit of the circuit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LoadFault {
+    /// `R_load = +∞`.
+    Open,
+    /// `R_load = L_load = 0`.
+    Short,
 }
 
 impl CascadedNetworkFmu {
@@ -397,6 +408,7 @@ impl Fmi2Model for CascadedNetworkFmu {
             },
             omega_nom: omega,
             warned_omega: false,
+            load_fault: None,
         })
     }
 
@@ -461,6 +473,11 @@ impl Fmi2Model for CascadedNetworkFmu {
     }
 
     fn set_real(&mut self, vr: u32, value: f64, _log: &Logger) -> Result<(), String> {
+        if vr == vr::R_LOAD && value == f64::INFINITY {
+            // An open circuit: no load.
+            self.r_load = value;
+            return Ok(());
+        }
         if !value.is_finite() {
             return Err(format!(
                 "value {value} is not finite (the network has no defined answer to it)"
@@ -538,7 +555,26 @@ impl Fmi2Model for CascadedNetworkFmu {
                 if !nominal {
                     self.warned_omega = false;
                 }
-                StepOutcome::Completed
+                let load = self.inputs().load;
+                let fault = if load.is_open() {
+                    Some(LoadFault::Open)
+                } else if load.is_short() {
+                    Some(LoadFault::Short)
+                } else {
+                    None
+                };
+                let fresh = fault.is_some() && fault != self.load_fault;
+                self.load_fault = fault;
+                match fault {
+                    Some(LoadFault::Open) if fresh => StepOutcome::Warning(
+                        "R_load = inf: open circuit (no load), the string current is 0".into(),
+                    ),
+                    Some(LoadFault::Short) if fresh => StepOutcome::Warning(format!(
+                        "R_load = L_load = 0: short circuit at the PCC, the current ({:.4} A) is limited by the filters and lines only",
+                        self.out.i_rms_a
+                    )),
+                    _ => StepOutcome::Completed,
+                }
             }
             // Not finite outputs or an impossible step: the step is not taken.
             Err(e) => StepOutcome::Error(e.to_string()),
