@@ -463,8 +463,9 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Confi
         let key = one_line(&e.path().to_string());
         ConfigError {
             key: if key == "." { String::new() } else { key },
-            // Messages quote the offending key or value, which may hold a newline.
-            message: one_line(&e.into_inner().to_string()),
+            // The message alone (without toml's "in `key`" suffix; the key is above), on one
+            // line: it quotes the offending key or value, which may hold a newline.
+            message: one_line(e.into_inner().message().trim_end()),
         }
     })
 }

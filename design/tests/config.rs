@@ -142,7 +142,12 @@ fn quoted_newlines_in_bad_input_keep_errors_on_one_line() {
 
     let e = err(&GOOD.replace("[grid]\n", "[grid]\n\"v_pcc\\nv\" = 1.0\n"));
     assert!(e.starts_with("grid") && e.contains("v_pcc\\nv"), "{e}");
-    assert!(!e.contains('\n'), "one line: {e:?}");
+    assert!(
+        !e.contains('\n') && !e.contains("\\nin `"),
+        "one line: {e:?}"
+    );
+    let e = err(&GOOD.replacen("p_max_w = 1000.0", "p_max_w = [1.0]", 1));
+    assert_eq!(e, "dg[0].p_max_w: invalid type: sequence, expected f64");
     // A syntax error after a multi-byte character: the column counts characters.
     let e = err("# é\n[grid]\nv = \"é\" x");
     assert!(e.contains("line 3, column 9"), "{e}");

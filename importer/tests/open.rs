@@ -343,3 +343,35 @@ fn model_identifier_cannot_point_outside_binaries() {
         "{err}"
     );
 }
+
+#[test]
+fn truncated_archive_is_refused_naming_the_file() {
+    let t = dahlquist_fmu();
+    let bytes = std::fs::read(&t.path).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for keep in [bytes.len() - 1, bytes.len() - 30, bytes.len() / 2, 10] {
+        let p = dir.path().join(format!("cut{keep}.fmu"));
+        std::fs::write(&p, &bytes[..keep]).unwrap();
+        let err = Fmu::open(&p).unwrap_err();
+        assert!(matches!(err, ImportError::Archive { .. }), "{keep}: {err}");
+        assert!(err.to_string().contains(&format!("cut{keep}.fmu")), "{err}");
+    }
+}
+
+#[test]
+fn wrong_guid_in_the_description_fails_instantiation_with_the_fmus_reason() {
+    let xml = MODEL_DESCRIPTION.replace(
+        "{5b3e1c9a-7d2f-4e8b-9a61-0c4d2e7f8a10}",
+        "{00000000-0000-0000-0000-000000000000}",
+    );
+    assert_ne!(xml, MODEL_DESCRIPTION);
+    let t = fmu_with_description(&xml);
+    let fmu = Fmu::open(&t.path).unwrap();
+    let err = fmu.instantiate("guid", false, true).unwrap_err();
+    match &err {
+        ImportError::InstantiateFailed { log, .. } => {
+            assert!(log.iter().any(|r| r.message.contains("GUID")), "{log:?}");
+        }
+        other => panic!("expected InstantiateFailed, got {other}"),
+    }
+}

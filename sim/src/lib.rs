@@ -91,8 +91,10 @@ pub fn summarise(plant: &Plant, t_start: f64, t_end: f64, s: &Snapshot) -> Inter
     let f: Vec<f64> = s.out.iter().map(|o| o.f_hz).collect();
     let f_max = f.iter().cloned().fold(f64::MIN, f64::max);
     let f_min = f.iter().cloned().fold(f64::MAX, f64::min);
-    // Undefined (NaN, `null` in summary.json) when no power flows (open circuit).
-    let share_error = if total != 0.0 {
+    // Undefined (NaN, `null` in summary.json) when no net active power flows: an open circuit
+    // (all 0), or a short circuit at the PCC without line resistance (ΣP is rounding noise).
+    let apparent: f64 = s.p_w.iter().zip(&s.q_var).map(|(p, q)| p.hypot(*q)).sum();
+    let share_error = if total.abs() > 1e-6 * apparent {
         s.p_w
             .iter()
             .zip(&s.out)

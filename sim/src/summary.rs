@@ -24,7 +24,8 @@ pub struct IntervalSummary {
     /// `max f − min f` over the DGs, Hz: the synchronisation error.
     pub f_spread_hz: f64,
     /// `max |P_i/ΣP − φ_i|`: how far the power shares are from the controllers' φ; NaN
-    /// (`null` in JSON) when no power flows (`ΣP = 0`, an open circuit).
+    /// (`null` in JSON) when no net active power flows (`|ΣP| ≤ 1e-6 Σ|S_i|`: an open circuit,
+    /// or a short circuit at the PCC with lossless lines).
     pub share_error: f64,
     /// Whether the interval ended synchronised (`f_spread_hz ≤ 1e-6`).
     pub synchronised: bool,

@@ -218,9 +218,36 @@ pub fn model_description(d: &ControllerDefaults) -> Result<FmiModelDescription, 
     fmu_common::describe::<DgControllerFmu>(model_info(), &variables(d))
 }
 
+/// The largest resource file read, bytes (a table at `design::table::MAX_SEGMENTS` breakpoints
+/// for 100 DGs is about 130 MB).
+const MAX_FILE_BYTES: u64 = 256 << 20;
+
+/// A resource file as text: only a regular file of at most [`MAX_FILE_BYTES`] (a `table_file`
+/// naming `/dev/zero` or a FIFO must fail, not exhaust memory or block the importer).
 fn read_file(dir: &Path, name: &str) -> Result<String, String> {
+    use std::io::Read;
     let p = dir.join(name);
-    std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+    let err = |e: &dyn std::fmt::Display| format!("cannot read {}: {e}", p.display());
+    let meta = std::fs::metadata(&p).map_err(|e| err(&e))?;
+    if !meta.is_file() {
+        return Err(err(&"not a regular file"));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(err(&format!(
+            "{} bytes, more than the {MAX_FILE_BYTES} a resource may have",
+            meta.len()
+        )));
+    }
+    let mut text = String::new();
+    std::fs::File::open(&p)
+        .and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_string(&mut text))
+        .map_err(|e| err(&e))?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(err(
+            &"the file grew beyond the resource limit while being read",
+        ));
+    }
+    Ok(text)
 }
 
 fn read_defaults(resource_dir: Option<&Path>) -> Result<(PathBuf, ControllerDefaults), String> {
