@@ -141,6 +141,40 @@ fn network_fmu_refuses_loads_and_inputs_without_an_answer() {
     assert!(logged(&inst, "not finite"), "{:?}", inst.log_records());
 }
 
+#[test]
+fn network_fmu_at_start_up_with_every_input_zero_uses_the_nominal_frequency() {
+    let net = fmu("CascadedNetwork.fmu");
+    for fidelity in [1, 2] {
+        let inst = ready(&net, "zero", &[("fidelity", fidelity)]);
+        let zero: Vec<u32> = (1..=3)
+            .flat_map(|k| {
+                reals(
+                    &net,
+                    &[
+                        &format!("V_ref_{k}"),
+                        &format!("theta_{k}"),
+                        &format!("omega_{k}"),
+                        &format!("v_ref_{k}"),
+                    ],
+                )
+            })
+            .collect();
+        inst.set_real(&zero, &vec![0.0; zero.len()]).unwrap();
+        let outs = reals(&net, &NET_OUT);
+        for k in 0..10 {
+            let s = inst.do_step(k as f64 * DT, DT, true).unwrap();
+            assert_eq!(s, if k == 0 { Status::Warning } else { Status::Ok });
+            let o = inst.get_real(&outs).unwrap();
+            assert!(o.iter().all(|&x| x == 0.0), "no source, no current: {o:?}");
+        }
+        assert!(
+            logged(&inst, "no positive frequency"),
+            "{:?}",
+            inst.log_records()
+        );
+    }
+}
+
 const DG_OUT: [&str; 6] = ["f", "V_ref", "phi", "P_f", "theta", "I_used"];
 
 fn step_dg(fmu: &Fmu, inst: &Instance, t: f64, i: f64, p: f64) -> (Status, Vec<f64>, i32) {
@@ -231,6 +265,21 @@ fn dg_fmu_table_file_that_cannot_be_read_is_an_error_with_a_reason() {
     if made.is_ok_and(|s| s.success()) {
         cases.push((fifo.display().to_string(), "not a regular file"));
     }
+    // A table of another string (2 DGs for this 3-DG FMU) in resources/: no instance.
+    let copy = dir.path().join("two-dg-table");
+    copy_dir(ctrl.directory(), &copy);
+    let two = design::Config::from_file(&common::example("paper-experiment.toml"))
+        .unwrap()
+        .table()
+        .unwrap();
+    assert_eq!(two.n(), 2);
+    std::fs::write(copy.join("resources/dispatch_table.json"), two.to_json()).unwrap();
+    let e = Fmu::open(&copy)
+        .unwrap()
+        .instantiate("x", false, true)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("has 2 DGs"), "{e}");
     for (file, why) in cases {
         let inst = ctrl.instantiate("table", false, true).unwrap();
         inst.setup_experiment(None, 0.0, None).unwrap();
@@ -308,4 +357,17 @@ fn cli_simulates_open_and_short_circuits_in_both_engines() {
         summaries[0], summaries[1],
         "co-simulation = native through the faults"
     );
+}
+
+fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let p = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &p);
+        } else {
+            std::fs::copy(e.path(), p).unwrap();
+        }
+    }
 }
