@@ -16,6 +16,15 @@
 use crate::phasor::Solution;
 use crate::{check_load, Circuit, CircuitError, Load};
 
+/// The shortest internal step accepted, s: far below any time constant of a filter or line,
+/// and a bound on the work of one step (found by fuzzing: with `h_max = 1.3e-12 s` one
+/// `fmi2DoStep` of 1/12800 s took 6e7 substeps, and four of them more than 10 s).
+pub const MIN_H_MAX_S: f64 = 1e-9;
+
+/// Most internal steps in one step: bounds the work of one step of the master; a step that
+/// needs more is an error.
+pub const MAX_SUBSTEPS: f64 = 1e7;
+
 /// The EMT state: plain data.
 #[derive(Clone, Debug, PartialEq)]
 pub struct State {
@@ -64,11 +73,12 @@ pub struct Emt {
 }
 
 impl Emt {
-    /// A string at rest, integrated in substeps of at most `h_max_s`.
+    /// A string at rest, integrated in substeps of at most `h_max_s` (at least
+    /// [`MIN_H_MAX_S`]).
     pub fn new(circuit: Circuit, h_max_s: f64) -> Result<Emt, CircuitError> {
-        if !(h_max_s.is_finite() && h_max_s > 0.0) {
+        if !(h_max_s.is_finite() && h_max_s >= MIN_H_MAX_S) {
             return Err(CircuitError(format!(
-                "internal step {h_max_s} s must be positive"
+                "internal step {h_max_s:e} s must be at least {MIN_H_MAX_S:e} s"
             )));
         }
         let n = circuit.n();
@@ -244,9 +254,9 @@ impl Emt {
         }
         check_load(load)?;
         let m = (dt_s / self.h_max_s).ceil().max(1.0);
-        if m > 1e9 {
+        if m > MAX_SUBSTEPS {
             return Err(CircuitError(format!(
-                "step {dt_s} s would need more than 1e9 internal steps of {} s",
+                "step {dt_s} s would need more than {MAX_SUBSTEPS:e} internal steps of {} s",
                 self.h_max_s
             )));
         }

@@ -236,3 +236,23 @@ fn inputs_that_overflow_the_solution_are_an_error_not_nan() {
         assert!(e.0.contains("not finite"), "{}: {e}", fid.name());
     }
 }
+
+/// Found by `fuzz/run.sh` (fmu_state, a timeout: a restored state with `h_max = 1.3e-12 s`):
+/// one step of 1/12800 s ran 6e7 substeps, and up to 1e9 were accepted. Now the internal step
+/// is at least 1 ns and one step at most 1e7 substeps.
+#[test]
+fn the_work_of_one_emt_step_is_bounded() {
+    let c = paper_circuit();
+    let e = Emt::new(c.clone(), 1.3e-12).unwrap_err();
+    assert!(e.0.contains("at least 1e-9"), "{e}");
+    let load = Load {
+        r_ohm: 12.0,
+        l_h: 0.0,
+    };
+    let mut fine = Emt::new(c.clone(), network::emt::MIN_H_MAX_S).unwrap();
+    assert!(fine.step(1.0 / 12_800.0, &load, &[1.0; 3]).is_ok());
+    let e = fine.step(1.0, &load, &[1.0; 3]).unwrap_err();
+    assert!(e.0.contains("1e7 internal steps"), "{e}");
+    let e = StringModel::new(c, Fidelity::Emt, 0.0, W).unwrap_err();
+    assert!(e.0.contains("at least"), "{e}");
+}

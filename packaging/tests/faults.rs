@@ -131,6 +131,16 @@ fn network_fmu_refuses_loads_and_inputs_without_an_answer() {
         assert_eq!(e.status, Status::Error, "{r} {l}");
         assert!(!inst.log_records().is_empty());
     }
+    // An internal step so short that one fmi2DoStep would take minutes (found by fuzzing).
+    let inst = net.instantiate("h_max", false, true).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.set_integer(&[net.integer_vr("fidelity").unwrap()], &[2])
+        .unwrap();
+    inst.set_real(&reals(&net, &["h_max"]), &[1.3e-12]).unwrap();
+    let e = inst.exit_initialization_mode().unwrap_err();
+    assert_eq!(e.status, Status::Error);
+    assert!(logged(&inst, "at least 1e-9 s"), "{:?}", inst.log_records());
     // Inputs that overflow the solution: the step fails with a reason (found by fuzzing; it
     // used to return NaN with fmi2OK).
     let inst = ready(&net, "huge", &[("fidelity", 2)]);

@@ -161,7 +161,7 @@ pub fn variables(d: &NetworkDefaults) -> Vec<VarDef> {
         )
         .describe("1 = phasor (inputs V_ref_k, theta_k, omega_k), 2 = EMT (inputs v_ref_k)"),
         VarDef::parameter("h_max", vr::H_MAX, real("s", Some(H_MAX_DEFAULT_S)))
-            .describe("EMT: longest internal integration step (trapezoidal rule)"),
+            .describe("EMT: longest internal integration step (trapezoidal rule); at least 1e-9 s, at most 1e7 internal steps per communication step"),
         VarDef::input("R_load", vr::R_LOAD, real("Ohm", Some(d.r_load_ohm)))
             .describe("Load resistance (series R-L load at the PCC); inf = open circuit (no load), R_load = L_load = 0 = short circuit (both warned)"),
         VarDef::input("L_load", vr::L_LOAD, real("H", Some(d.l_load_h)))
@@ -417,8 +417,12 @@ impl Fmi2Model for CascadedNetworkFmu {
     }
 
     fn exit_initialization_mode(&mut self, _log: &Logger) -> Result<(), String> {
-        if !(self.h_max_s.is_finite() && self.h_max_s > 0.0) {
-            return Err(format!("h_max = {} s must be positive", self.h_max_s));
+        if !(self.h_max_s.is_finite() && self.h_max_s >= network::emt::MIN_H_MAX_S) {
+            return Err(format!(
+                "h_max = {:e} s must be at least {:e} s",
+                self.h_max_s,
+                network::emt::MIN_H_MAX_S
+            ));
         }
         let mut m = StringModel::new(
             self.circuit()?,
