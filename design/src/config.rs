@@ -280,7 +280,7 @@ impl Config {
             if let Some(j) = self.dg[..i].iter().position(|o| o.name == d.name) {
                 return fail(
                     k("name"),
-                    format!("`{}` is also the name of dg[{j}]", d.name),
+                    format!("`{}` is also the name of dg[{j}]", one_line(&d.name)),
                 );
             }
             non_negative(d.p_min_w, &k("p_min_w"))?;

@@ -197,7 +197,7 @@ impl DispatchTable {
         if self.format != Self::FORMAT {
             return bad(format!(
                 "format `{}` is not `{}`",
-                self.format,
+                one_line(&self.format),
                 Self::FORMAT
             ));
         }

@@ -140,6 +140,21 @@ fn quoted_newlines_in_bad_input_keep_errors_on_one_line() {
     assert!(e.contains("unknown field") && e.contains("fosm"), "{e}");
     assert!(!e.contains('\n') && !e.contains('\u{8}'), "one line: {e:?}");
 
+    // Found by fuzzing too: a format tag with a newline, quoted in the message.
+    let good = design::Config::from_toml_str(GOOD)
+        .unwrap()
+        .table()
+        .unwrap();
+    let bad = good.to_json().replace(
+        design::DispatchTable::FORMAT,
+        "cascade-fmu dis\\npatch table v1",
+    );
+    let e = design::DispatchTable::from_json(&bad)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("format `cascade-fmu dis\\npatch"), "{e}");
+    assert!(!e.contains('\n'), "one line: {e:?}");
+
     let e = err(&GOOD.replace("[grid]\n", "[grid]\n\"v_pcc\\nv\" = 1.0\n"));
     assert!(e.starts_with("grid") && e.contains("v_pcc\\nv"), "{e}");
     assert!(

@@ -90,7 +90,11 @@ impl NetworkDefaults {
     pub fn from_json(text: &str) -> Result<NetworkDefaults, String> {
         let d: NetworkDefaults = serde_json::from_str(text).map_err(|e| e.to_string())?;
         if d.format != Self::FORMAT {
-            return Err(format!("format `{}` is not `{}`", d.format, Self::FORMAT));
+            return Err(format!(
+                "format `{}` is not `{}`",
+                design::config::one_line(&d.format),
+                Self::FORMAT
+            ));
         }
         if d.branches.is_empty() || d.branches.len() != d.names.len() {
             return Err("names and branches must list the same DGs (at least one)".into());

@@ -74,7 +74,11 @@ impl ControllerDefaults {
     pub fn from_json(text: &str) -> Result<ControllerDefaults, String> {
         let d: ControllerDefaults = serde_json::from_str(text).map_err(|e| e.to_string())?;
         if d.format != Self::FORMAT {
-            return Err(format!("format `{}` is not `{}`", d.format, Self::FORMAT));
+            return Err(format!(
+                "format `{}` is not `{}`",
+                design::config::one_line(&d.format),
+                Self::FORMAT
+            ));
         }
         if d.names.is_empty() || d.names.len() != d.p_max_w.len() {
             return Err("names and p_max_w must list the same DGs (at least one)".into());
@@ -403,7 +407,12 @@ impl DgControllerFmu {
             let p = Path::new(name);
             let (dir, file) = match (p.parent(), p.file_name()) {
                 (Some(d), Some(f)) => (self.resource_dir.join(d), f.to_string_lossy().into_owned()),
-                _ => return Err(format!("table_file `{name}` is not a file name")),
+                _ => {
+                    return Err(format!(
+                        "table_file `{}` is not a file name",
+                        design::config::one_line(name)
+                    ))
+                }
             };
             read_table(&dir, &file)?
         };
