@@ -16,6 +16,15 @@
 use crate::phasor::Solution;
 use crate::{check_load, Circuit, CircuitError, Load};
 
+/// The shortest internal step accepted, s: far below any time constant of a filter or line,
+/// and a bound on the work of one step (found by fuzzing: with `h_max = 1.3e-12 s` one
+/// `fmi2DoStep` of 1/12800 s took 6e7 substeps, and four of them more than 10 s).
+pub const MIN_H_MAX_S: f64 = 1e-9;
+
+/// Most internal steps in one step: bounds the work of one step of the master; a step that
+/// needs more is an error.
+pub const MAX_SUBSTEPS: f64 = 1e7;
+
 /// The EMT state: plain data.
 #[derive(Clone, Debug, PartialEq)]
 pub struct State {
@@ -78,11 +87,12 @@ pub struct Emt {
 }
 
 impl Emt {
-    /// A string at rest, integrated in substeps of at most `h_max_s`.
+    /// A string at rest, integrated in substeps of at most `h_max_s` (at least
+    /// [`MIN_H_MAX_S`]).
     pub fn new(circuit: Circuit, h_max_s: f64) -> Result<Emt, CircuitError> {
-        if !(h_max_s.is_finite() && h_max_s > 0.0) {
+        if !(h_max_s.is_finite() && h_max_s >= MIN_H_MAX_S) {
             return Err(CircuitError(format!(
-                "internal step {h_max_s} s must be positive"
+                "internal step {h_max_s:e} s must be at least {MIN_H_MAX_S:e} s"
             )));
         }
         let n = circuit.n();
@@ -213,6 +223,12 @@ impl Emt {
     /// The arithmetic is that of separate passes (g, then α, then β), in the same order.
     fn substep(&mut self, d: &Discretisation, u0: &[f64], u1: &[f64], pending: bool) {
         let a = 0.5 * d.h;
+        let open = d.load.is_open();
+        if open {
+            // An open circuit interrupts the string current at once (an ideal switch). Within
+            // a step every substep is open, so a pending update adds β·0 either way.
+            self.state.i_s_a = 0.0;
+        }
         let s = &mut self.state;
         let i_s = s.i_s_a;
         let mut g0 = -d.r_tot * i_s;
@@ -242,7 +258,9 @@ impl Emt {
                 g_plus0 += u1k;
             }
         }
-        s.i_s_a = if d.l_tot > 0.0 {
+        s.i_s_a = if open {
+            0.0
+        } else if d.l_tot > 0.0 {
             (d.l_tot * i_s + a * g0 + a * g_plus0) / (d.l_tot - a * d.g1)
         } else {
             -g_plus0 / d.g1
@@ -273,9 +291,9 @@ impl Emt {
     ) -> Result<(usize, f64, Discretisation), CircuitError> {
         check_load(load)?;
         let m = (dt_s / self.h_max_s).ceil().max(1.0);
-        if m > 1e9 {
+        if m > MAX_SUBSTEPS {
             return Err(CircuitError(format!(
-                "step {dt_s} s would need more than 1e9 internal steps of {} s",
+                "step {dt_s} s would need more than {MAX_SUBSTEPS:e} internal steps of {} s",
                 self.h_max_s
             )));
         }
@@ -380,7 +398,8 @@ impl Emt {
 
     fn outputs_into(&self, d: &Discretisation, u: &[f64], out: &mut Outputs) {
         let s = &self.state;
-        let di_dt = if d.l_tot > 0.0 {
+        let open = d.load.is_open();
+        let di_dt = if d.l_tot > 0.0 && !open {
             self.g(d, u) / d.l_tot
         } else {
             0.0
@@ -398,6 +417,11 @@ impl Emt {
             out.p_w[k] = v * s.i_s_a;
         }
         out.i_s_a = s.i_s_a;
-        out.v_pcc_v = d.load.r_ohm * s.i_s_a + d.load.l_h * di_dt;
+        // Open circuit: no current, so no drop on the lines; the PCC sees the sum.
+        out.v_pcc_v = if open {
+            out.v_out_v.iter().sum()
+        } else {
+            d.load.r_ohm * s.i_s_a + d.load.l_h * di_dt
+        };
     }
 }

@@ -132,6 +132,18 @@ impl Circuit {
             e += v;
             z += th.z_th + Complex64::new(b.r_line_ohm, omega_rad_s * b.l_line_h);
         }
+        if load.is_open() {
+            // No current: every DG shows its open-circuit voltage (its source phasor, already
+            // in `v_out`), the PCC their sum.
+            out.p_w.iter_mut().for_each(|x| *x = 0.0);
+            out.q_var.iter_mut().for_each(|x| *x = 0.0);
+            out.i = Complex64::new(0.0, 0.0);
+            out.i_rms_a = 0.0;
+            out.v_pcc = e;
+            out.p_load_w = 0.0;
+            out.q_load_var = 0.0;
+            return Ok(());
+        }
         if z.norm() == 0.0 {
             return Err(CircuitError(
                 "the string has zero impedance (short circuit with no line or filter)".into(),

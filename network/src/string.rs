@@ -111,6 +111,38 @@ fn set_all(dst: &mut Vec<f64>, src: impl ExactSizeIterator<Item = f64>) {
     dst.extend(src);
 }
 
+/// The first output that is not a finite number, by name.
+fn first_non_finite(o: &NetOutputs) -> Option<String> {
+    let scalars = [
+        ("I", o.i_rms_a),
+        ("i", o.i_inst_a),
+        ("V_pcc", o.v_pcc_rms_v),
+        ("v_pcc", o.v_pcc_inst_v),
+        ("P_load", o.p_load_w),
+        ("Q_load", o.q_load_var),
+    ];
+    if let Some((name, x)) = scalars.iter().find(|(_, x)| !x.is_finite()) {
+        return Some(format!("{name} = {x}"));
+    }
+    for (name, v) in [("P", &o.p_w), ("Q", &o.q_var), ("v", &o.v_out_inst_v)] {
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            return Some(format!("{name}_{} = {}", k + 1, v[k]));
+        }
+    }
+    None
+}
+
+/// Refuses outputs that are not finite (inputs far beyond the circuit's range overflow).
+fn check_finite(o: &NetOutputs) -> Result<(), CircuitError> {
+    match first_non_finite(o) {
+        None => Ok(()),
+        Some(what) => Err(CircuitError(format!(
+            "the network's solution is not finite ({what}): the inputs are beyond what the \
+             circuit can represent"
+        ))),
+    }
+}
+
 fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len().max(1) as f64
 }
@@ -264,6 +296,7 @@ impl StringModel {
         o.v_pcc_inst_v = SQRT_2 * s.v_pcc.im;
         o.p_load_w = s.p_load_w;
         o.q_load_var = s.q_load_var;
+        check_finite(&self.out)?;
         Ok(())
     }
 
@@ -277,6 +310,8 @@ impl StringModel {
     }
 
     /// Advances over `[t, t + dt]` with the inputs held; returns the outputs at `t + dt`.
+    /// Outputs that would not be finite (inputs far beyond the circuit's range) are an error;
+    /// the model is then unusable (an FMU in *error*) until its state is set again.
     pub fn step(&mut self, dt: f64, inp: &NetInputs<'_>) -> Result<&NetOutputs, CircuitError> {
         self.check(inp)?;
         match self.fidelity {
@@ -309,6 +344,7 @@ impl StringModel {
                 out.v_pcc_inst_v = o.v_pcc_v;
                 out.p_load_w = ml.p_w;
                 out.q_load_var = ml.q_var;
+                check_finite(out)?;
             }
         }
         Ok(&self.out)

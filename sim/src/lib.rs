@@ -91,12 +91,18 @@ pub fn summarise(plant: &Plant, t_start: f64, t_end: f64, s: &Snapshot) -> Inter
     let f: Vec<f64> = s.out.iter().map(|o| o.f_hz).collect();
     let f_max = f.iter().cloned().fold(f64::MIN, f64::max);
     let f_min = f.iter().cloned().fold(f64::MAX, f64::min);
-    let share_error = s
-        .p_w
-        .iter()
-        .zip(&s.out)
-        .map(|(p, o)| (p / total - o.phi).abs())
-        .fold(0.0, f64::max);
+    // Undefined (NaN, `null` in summary.json) when no net active power flows: an open circuit
+    // (all 0), or a short circuit at the PCC without line resistance (ΣP is rounding noise).
+    let apparent: f64 = s.p_w.iter().zip(&s.q_var).map(|(p, q)| p.hypot(*q)).sum();
+    let share_error = if total.abs() > 1e-6 * apparent {
+        s.p_w
+            .iter()
+            .zip(&s.out)
+            .map(|(p, o)| (p / total - o.phi).abs())
+            .fold(0.0, f64::max)
+    } else {
+        f64::NAN
+    };
     IntervalSummary {
         t_start,
         t_end,

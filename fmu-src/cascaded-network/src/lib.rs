@@ -90,7 +90,11 @@ impl NetworkDefaults {
     pub fn from_json(text: &str) -> Result<NetworkDefaults, String> {
         let d: NetworkDefaults = serde_json::from_str(text).map_err(|e| e.to_string())?;
         if d.format != Self::FORMAT {
-            return Err(format!("format `{}` is not `{}`", d.format, Self::FORMAT));
+            return Err(format!(
+                "format `{}` is not `{}`",
+                design::config::one_line(&d.format),
+                Self::FORMAT
+            ));
         }
         if d.branches.is_empty() || d.branches.len() != d.names.len() {
             return Err("names and branches must list the same DGs (at least one)".into());
@@ -161,9 +165,9 @@ pub fn variables(d: &NetworkDefaults) -> Vec<VarDef> {
         )
         .describe("1 = phasor (inputs V_ref_k, theta_k, omega_k), 2 = EMT (inputs v_ref_k)"),
         VarDef::parameter("h_max", vr::H_MAX, real("s", Some(H_MAX_DEFAULT_S)))
-            .describe("EMT: longest internal integration step (trapezoidal rule)"),
+            .describe("EMT: longest internal integration step (trapezoidal rule); at least 1e-9 s, at most 1e7 internal steps per communication step"),
         VarDef::input("R_load", vr::R_LOAD, real("Ohm", Some(d.r_load_ohm)))
-            .describe("Load resistance (series R-L load at the PCC)"),
+            .describe("Load resistance (series R-L load at the PCC); inf = open circuit (no load), R_load = L_load = 0 = short circuit (both warned)"),
         VarDef::input("L_load", vr::L_LOAD, real("H", Some(d.l_load_h)))
             .describe("Load inductance"),
     ];
@@ -311,6 +315,17 @@ pub struct CascadedNetworkFmu {
     omega_nom: f64,
     /// Whether the nominal-frequency fallback has been reported.
     warned_omega: bool,
+    /// The load fault reported with a warning (reported again when it newly appears).
+    load_fault: Option<LoadFault>,
+}
+
+/// A load at a limit of the circuit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LoadFault {
+    /// `R_load = +∞`.
+    Open,
+    /// `R_load = L_load = 0`.
+    Short,
 }
 
 impl CascadedNetworkFmu {
@@ -416,6 +431,7 @@ impl Fmi2Model for CascadedNetworkFmu {
             },
             omega_nom: omega,
             warned_omega: false,
+            load_fault: None,
         })
     }
 
@@ -424,8 +440,12 @@ impl Fmi2Model for CascadedNetworkFmu {
     }
 
     fn exit_initialization_mode(&mut self, _log: &Logger) -> Result<(), String> {
-        if !(self.h_max_s.is_finite() && self.h_max_s > 0.0) {
-            return Err(format!("h_max = {} s must be positive", self.h_max_s));
+        if !(self.h_max_s.is_finite() && self.h_max_s >= network::emt::MIN_H_MAX_S) {
+            return Err(format!(
+                "h_max = {:e} s must be at least {:e} s",
+                self.h_max_s,
+                network::emt::MIN_H_MAX_S
+            ));
         }
         let mut m = StringModel::new(
             self.circuit()?,
@@ -487,6 +507,11 @@ impl Fmi2Model for CascadedNetworkFmu {
     }
 
     fn set_real(&mut self, vr: u32, value: f64, _log: &Logger) -> Result<(), String> {
+        if vr == vr::R_LOAD && value == f64::INFINITY {
+            // An open circuit: no load.
+            self.r_load = value;
+            return Ok(());
+        }
         if !value.is_finite() {
             return Err(format!(
                 "value {value} is not finite (the network has no defined answer to it)"
@@ -576,7 +601,26 @@ impl Fmi2Model for CascadedNetworkFmu {
                 if !nominal {
                     self.warned_omega = false;
                 }
-                StepOutcome::Completed
+                let load = self.inputs().load;
+                let fault = if load.is_open() {
+                    Some(LoadFault::Open)
+                } else if load.is_short() {
+                    Some(LoadFault::Short)
+                } else {
+                    None
+                };
+                let fresh = fault.is_some() && fault != self.load_fault;
+                self.load_fault = fault;
+                match fault {
+                    Some(LoadFault::Open) if fresh => StepOutcome::Warning(
+                        "R_load = inf: open circuit (no load), the string current is 0".into(),
+                    ),
+                    Some(LoadFault::Short) if fresh => StepOutcome::Warning(format!(
+                        "R_load = L_load = 0: short circuit at the PCC, the current ({:.4} A) is limited by the filters and lines only",
+                        self.out.i_rms_a
+                    )),
+                    _ => StepOutcome::Completed,
+                }
             }
             // Not finite outputs or an impossible step: the step is not taken.
             Err(e) => StepOutcome::Error(e.to_string()),

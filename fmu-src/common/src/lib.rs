@@ -192,8 +192,9 @@ pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str
     )
 }
 
-/// The largest resource file read (a dispatch table of thousands of breakpoints is far smaller).
-pub const MAX_RESOURCE_BYTES: u64 = 16 << 20;
+/// The largest resource file read, bytes (a dispatch table at `design::table::MAX_SEGMENTS`
+/// breakpoints for 100 DGs is about 130 MB).
+pub const MAX_RESOURCE_BYTES: u64 = 256 << 20;
 
 /// Reads a text file of the FMU's resources (or a file a parameter names): a regular file of at
 /// most [`MAX_RESOURCE_BYTES`]. A device, FIFO or folder (e.g. a parameter `"/dev/zero"`) is
