@@ -111,30 +111,34 @@ fn set_all(dst: &mut Vec<f64>, src: impl ExactSizeIterator<Item = f64>) {
     dst.extend(src);
 }
 
-/// The first output that is not a finite number, by name.
-fn first_non_finite(o: &NetOutputs) -> Option<String> {
-    let scalars = [
-        ("I", o.i_rms_a),
-        ("i", o.i_inst_a),
-        ("V_pcc", o.v_pcc_rms_v),
-        ("v_pcc", o.v_pcc_inst_v),
-        ("P_load", o.p_load_w),
-        ("Q_load", o.q_load_var),
-    ];
-    if let Some((name, x)) = scalars.iter().find(|(_, x)| !x.is_finite()) {
-        return Some(format!("{name} = {x}"));
-    }
-    for (name, v) in [("P", &o.p_w), ("Q", &o.q_var), ("v", &o.v_out_inst_v)] {
-        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
-            return Some(format!("{name}_{} = {}", k + 1, v[k]));
+impl NetOutputs {
+    /// The first output that is not a finite number, as `"name = value"` (the FMU's names,
+    /// DGs 1-based).
+    pub fn first_non_finite(&self) -> Option<String> {
+        let o = self;
+        let scalars = [
+            ("I", o.i_rms_a),
+            ("i", o.i_inst_a),
+            ("V_pcc", o.v_pcc_rms_v),
+            ("v_pcc", o.v_pcc_inst_v),
+            ("P_load", o.p_load_w),
+            ("Q_load", o.q_load_var),
+        ];
+        if let Some((name, x)) = scalars.iter().find(|(_, x)| !x.is_finite()) {
+            return Some(format!("{name} = {x}"));
         }
+        for (name, v) in [("P", &o.p_w), ("Q", &o.q_var), ("v", &o.v_out_inst_v)] {
+            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+                return Some(format!("{name}_{} = {}", k + 1, v[k]));
+            }
+        }
+        None
     }
-    None
 }
 
 /// Refuses outputs that are not finite (inputs far beyond the circuit's range overflow).
 fn check_finite(o: &NetOutputs) -> Result<(), CircuitError> {
-    match first_non_finite(o) {
+    match o.first_non_finite() {
         None => Ok(()),
         Some(what) => Err(CircuitError(format!(
             "the network's solution is not finite ({what}): the inputs are beyond what the \

@@ -374,27 +374,6 @@ impl CascadedNetworkFmu {
     }
 }
 
-/// The first output that is NaN or infinite, as `"name = value"` (FMI names, DGs 1-based).
-fn non_finite(o: &NetOutputs) -> Option<String> {
-    let scalars = [
-        ("I", o.i_rms_a),
-        ("i", o.i_inst_a),
-        ("V_pcc", o.v_pcc_rms_v),
-        ("v_pcc", o.v_pcc_inst_v),
-        ("P_load", o.p_load_w),
-        ("Q_load", o.q_load_var),
-    ];
-    if let Some((name, x)) = scalars.iter().find(|(_, x)| !x.is_finite()) {
-        return Some(format!("{name} = {x}"));
-    }
-    for (name, xs) in [("P", &o.p_w), ("Q", &o.q_var), ("v", &o.v_out_inst_v)] {
-        if let Some(k) = xs.iter().position(|x| !x.is_finite()) {
-            return Some(format!("{name}_{} = {}", k + 1, xs[k]));
-        }
-    }
-    None
-}
-
 impl Fmi2Model for CascadedNetworkFmu {
     const MODEL_IDENTIFIER: &'static str = "CascadedNetwork";
     /// Not used: the GUID depends on `resources/network.json`.
@@ -458,7 +437,7 @@ impl Fmi2Model for CascadedNetworkFmu {
             .initialize(&self.inputs())
             .map_err(|e| e.to_string())?
             .clone();
-        if let Some(bad) = non_finite(&out) {
+        if let Some(bad) = out.first_non_finite() {
             return Err(format!(
                 "the network's initial solution is not finite ({bad}): a parameter or input is outside any physical range"
             ));
@@ -577,13 +556,15 @@ impl Fmi2Model for CascadedNetworkFmu {
         };
         // `clone_from` reuses the output vectors: a step allocates nothing. A solution that
         // is not finite is not taken over: the outputs keep their values before the step.
-        let r = m.step(h, &self.inputs()).map(|o| match non_finite(o) {
-            Some(bad) => Some(bad),
-            None => {
-                self.out.clone_from(o);
-                None
-            }
-        });
+        let r = m
+            .step(h, &self.inputs())
+            .map(|o| match o.first_non_finite() {
+                Some(bad) => Some(bad),
+                None => {
+                    self.out.clone_from(o);
+                    None
+                }
+            });
         let nominal = m.used_nominal_omega();
         self.model = Some(m);
         match r {
