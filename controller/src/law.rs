@@ -536,19 +536,32 @@ impl<R: Real> DgLaw<R> {
         self.output_with(st, gain, phi_flag, bias_hz, true)
     }
 
+    /// The angle `ψ = atan2(Q, P)` of a DG's own power, rad, for the phase-rate term; `None`
+    /// below an apparent power of `PSI_MIN_POWER_PU·S_base` (and for NaN), where it is undefined.
+    pub fn power_angle(&self, p_w: R, q_var: R) -> Option<R> {
+        let s2 = p_w * p_w + q_var * q_var;
+        if s2 > self.psi_s2_min {
+            Some(q_var.atan2(p_w))
+        } else {
+            None
+        }
+    }
+
     /// Advances the angle filter of the phase-rate term over one step with the (cleaned)
     /// powers held, and returns the term's mean over the step, Hz.
     fn psi_step(&self, st: &mut DgState<R>, p_w: R, q_var: R) -> R {
         if !(st.psi_f_rad + st.psi_err_rad).is_finite() {
             st.sanitize();
         }
-        // The powers are cleaned (finite, at most MEAS_LIMIT_W): the sum is finite in f32 too.
-        if p_w * p_w + q_var * q_var <= self.psi_s2_min {
-            st.psi_valid = false;
-            st.psi_err_rad = R::ZERO;
-            return R::ZERO;
-        }
-        let psi = q_var.atan2(p_w);
+        // The powers are cleaned (finite, at most MEAS_LIMIT_W): the square is finite in f32.
+        let psi = match self.power_angle(p_w, q_var) {
+            Some(psi) => psi,
+            None => {
+                st.psi_valid = false;
+                st.psi_err_rad = R::ZERO;
+                return R::ZERO;
+            }
+        };
         if !st.psi_valid {
             st.psi_f_rad = psi;
             st.psi_valid = true;
@@ -650,11 +663,12 @@ impl<R: Real> DgLaw<R> {
             dq_f_var_per_s: p.w_c_rad_s * (m.q_var - st.q_f_w),
             dpsi_f_rad_per_s: R::ZERO,
         };
-        let s2 = m.p_w * m.p_w + m.q_var * m.q_var;
-        if self.psi_gain_hz_per_rad != R::ZERO && st.psi_valid && s2 > self.psi_s2_min {
-            let e = wrap_pi(m.q_var.atan2(m.p_w) - st.psi_f_rad);
-            r.f_hz += self.psi_gain_hz_per_rad * e;
-            r.dpsi_f_rad_per_s = p.phase_rate.w_psi_rad_s * e;
+        if self.psi_gain_hz_per_rad != R::ZERO && st.psi_valid {
+            if let Some(psi) = self.power_angle(m.p_w, m.q_var) {
+                let e = wrap_pi(psi - st.psi_f_rad);
+                r.f_hz += self.psi_gain_hz_per_rad * e;
+                r.dpsi_f_rad_per_s = p.phase_rate.w_psi_rad_s * e;
+            }
         }
         r
     }

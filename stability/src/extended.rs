@@ -32,9 +32,7 @@
 //! `w_ψ = 20` is unstable at 2 kW). The washout on `P` barely helps: `k_p > 0` slows the phase
 //! modes, `k_p = −100` speeds them by under 20 %, and `k_p = −1000` is unstable.
 
-use controller::{
-    Curves, DgLaw, DgState, Measurement, Output, Params, PhaseRate, PSI_MIN_POWER_PU,
-};
+use controller::{Curves, DgLaw, DgState, Measurement, Output, Params, PhaseRate};
 use serde::{Deserialize, Serialize};
 
 use crate::Error;
@@ -165,12 +163,13 @@ impl ExtendedLaw {
         p.h_hz_per_pu / (phi.max(p.phi_min) * p.s_base_va)
     }
 
-    /// The power angle of a measurement, `None` below the core's threshold
-    /// (`PSI_MIN_POWER_PU·S_base` of apparent power).
+    /// The power angle of a measurement as the core law takes it
+    /// ([`DgLaw::power_angle`]); `None` below its threshold or for non-finite powers.
     pub fn psi(&self, m: &Measurement<f64>) -> Option<f64> {
-        let s_min = PSI_MIN_POWER_PU * self.law.params().s_base_va;
-        let ok = m.p_w.is_finite() && m.q_var.is_finite() && m.p_w.hypot(m.q_var) > s_min;
-        ok.then(|| m.q_var.atan2(m.p_w))
+        if !(m.p_w.is_finite() && m.q_var.is_finite()) {
+            return None;
+        }
+        self.law.power_angle(m.p_w, m.q_var)
     }
 
     pub fn initial_state(&self, curves: &Curves<'_, f64>, theta0_turns: f64) -> ExtState {
