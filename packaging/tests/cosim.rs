@@ -10,48 +10,61 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-3)
 }
 
+/// The worst relative difference between the co-simulation of the FMUs in `dir` and the
+/// native simulation of `plant` over `sc`, every 16 steps and at the end: each DG's `f`,
+/// `theta`, `V_ref`, `v_ref` and `P`, and the string current.
+fn worst_difference(
+    dir: &std::path::Path,
+    plant: &Plant,
+    sc: &Scenario,
+    fid: Fidelity,
+    scheme: SchemeKind,
+) -> f64 {
+    let dt = sc.run.dt_s;
+    let steps = (sc.run.t_end_s / dt).round() as usize;
+    let flat = plant.table.flat::<f64>();
+    let mut sys = packaging::cosim::system(dir, plant, sc, fid, scheme).unwrap();
+    sys.initialize(0.0, sc.run.t_end_s).unwrap();
+    let mut lp = Loop::new(plant, sc, &flat, scheme, fid).unwrap();
+    let mut worst: f64 = 0.0;
+    for k in 1..=steps {
+        sys.step(dt).unwrap();
+        lp.advance().unwrap();
+        if k % 16 != 0 && k != steps {
+            continue;
+        }
+        let s = lp.snapshot();
+        for i in 1..=plant.n() {
+            let o = &s.out[i - 1];
+            for (name, want) in [
+                ("f", o.f_hz),
+                ("theta", o.theta_rad),
+                ("V_ref", o.v_ref_rms_v),
+                ("v_ref", o.v_ref_v),
+            ] {
+                let got = sys.get_real(&format!("DG{i}.{name}")).unwrap();
+                worst = worst.max(rel(got, want));
+            }
+            let p = sys.get_real(&format!("network.P_{i}")).unwrap();
+            worst = worst.max(rel(p, s.p_w[i - 1]));
+        }
+        let i_rms = sys.get_real("network.I").unwrap();
+        worst = worst.max(rel(i_rms, s.i_rms_a));
+    }
+    worst
+}
+
 #[test]
 fn cosimulation_equals_native_simulation() {
     let plant =
         Plant::new(design::Config::from_file(&common::example("paper.toml")).unwrap()).unwrap();
     let sc = Scenario::from_file(&common::example("paper-case1.toml")).unwrap();
-    let dt = sc.run.dt_s;
-    let steps = (sc.run.t_end_s / dt).round() as usize;
-    let flat = plant.table.flat::<f64>();
     for (fid, scheme) in [
         (Fidelity::Phasor, SchemeKind::Optimal),
         (Fidelity::Emt, SchemeKind::Optimal),
         (Fidelity::Phasor, SchemeKind::Proportional),
     ] {
-        let mut sys =
-            packaging::cosim::system(common::paper_fmus(), &plant, &sc, fid, scheme).unwrap();
-        sys.initialize(0.0, sc.run.t_end_s).unwrap();
-        let mut lp = Loop::new(&plant, &sc, &flat, scheme, fid).unwrap();
-        let mut worst: f64 = 0.0;
-        for k in 1..=steps {
-            sys.step(dt).unwrap();
-            lp.advance().unwrap();
-            if k % 16 != 0 && k != steps {
-                continue;
-            }
-            let s = lp.snapshot();
-            for i in 1..=plant.n() {
-                let o = &s.out[i - 1];
-                for (name, want) in [
-                    ("f", o.f_hz),
-                    ("theta", o.theta_rad),
-                    ("V_ref", o.v_ref_rms_v),
-                    ("v_ref", o.v_ref_v),
-                ] {
-                    let got = sys.get_real(&format!("DG{i}.{name}")).unwrap();
-                    worst = worst.max(rel(got, want));
-                }
-                let p = sys.get_real(&format!("network.P_{i}")).unwrap();
-                worst = worst.max(rel(p, s.p_w[i - 1]));
-            }
-            let i_rms = sys.get_real("network.I").unwrap();
-            worst = worst.max(rel(i_rms, s.i_rms_a));
-        }
+        let worst = worst_difference(common::paper_fmus(), &plant, &sc, fid, scheme);
         eprintln!(
             "{} {}: worst relative difference co-simulation vs native {worst:e}",
             fid.name(),
@@ -76,29 +89,8 @@ fn phase_rate_option_through_the_fmus() {
     let on = Plant::new(design::Config::from_file(cfg_file.path()).unwrap()).unwrap();
     assert_eq!(on.cfg.params(0, false).phase_rate.k_psi, 0.6);
     let sc = Scenario::from_file(&common::example("paper-case1.toml")).unwrap();
-    let dt = sc.run.dt_s;
-    let steps = (sc.run.t_end_s / dt).round() as usize;
-    let flat = on.table.flat::<f64>();
     for fid in [Fidelity::Phasor, Fidelity::Emt] {
-        let scheme = SchemeKind::Optimal;
-        let mut sys = packaging::cosim::system(&dir, &on, &sc, fid, scheme).unwrap();
-        sys.initialize(0.0, sc.run.t_end_s).unwrap();
-        let mut lp = Loop::new(&on, &sc, &flat, scheme, fid).unwrap();
-        let mut worst: f64 = 0.0;
-        for k in 1..=steps {
-            sys.step(dt).unwrap();
-            lp.advance().unwrap();
-            if k % 16 != 0 && k != steps {
-                continue;
-            }
-            let s = lp.snapshot();
-            for i in 1..=on.n() {
-                for (name, want) in [("f", s.out[i - 1].f_hz), ("theta", s.out[i - 1].theta_rad)] {
-                    let got = sys.get_real(&format!("DG{i}.{name}")).unwrap();
-                    worst = worst.max(rel(got, want));
-                }
-            }
-        }
+        let worst = worst_difference(&dir, &on, &sc, fid, SchemeKind::Optimal);
         eprintln!(
             "phase-rate option, {}: worst relative difference co-simulation vs native {worst:e}",
             fid.name()

@@ -68,12 +68,6 @@ fn case1_matches_native_controller_bitwise() {
     }
 }
 
-fn logged(inst: &Instance, needle: &str) -> bool {
-    inst.log_records()
-        .iter()
-        .any(|r| r.message.contains(needle))
-}
-
 #[test]
 fn misuse_returns_the_standards_status_with_a_reason() {
     let fmu = open();
@@ -83,13 +77,17 @@ fn misuse_returns_the_standards_status_with_a_reason() {
     let inst = fmu.instantiate("early", false, true).unwrap();
     let e = inst.do_step(0.0, 1e-4, true).unwrap_err();
     assert_eq!(e.status, Status::Error);
-    assert!(logged(&inst, "fmi2DoStep"), "{:?}", inst.log_records());
+    assert!(
+        common::logged(&inst, "fmi2DoStep"),
+        "{:?}",
+        inst.log_records()
+    );
     drop(inst);
     // Bad value reference, setting an output, bad parameter values.
     let inst = ready(&fmu, "bad", 1);
     let e = inst.get_real(&[9999]).unwrap_err();
     assert_eq!(e.status, Status::Error);
-    assert!(logged(&inst, "9999"));
+    assert!(common::logged(&inst, "9999"));
     drop(inst);
     let inst = ready(&fmu, "out", 1);
     assert_eq!(
@@ -112,7 +110,7 @@ fn misuse_returns_the_standards_status_with_a_reason() {
         .set_integer(&[fmu.integer_vr("dg_index").unwrap()], &[4])
         .unwrap_err();
     assert_eq!(e.status, Status::Error);
-    assert!(logged(&inst, "dg_index"));
+    assert!(common::logged(&inst, "dg_index"));
     drop(inst);
     // The phase-rate option's parameters are range-checked when initialization ends.
     for (name, value) in [("k_psi", 1.0), ("k_psi", -0.2), ("w_psi", 0.0)] {
@@ -127,7 +125,11 @@ fn misuse_returns_the_standards_status_with_a_reason() {
             .unwrap();
         let e = inst.exit_initialization_mode().unwrap_err();
         assert_eq!(e.status, Status::Error, "{name} = {value}");
-        assert!(logged(&inst, name), "{name}: {:?}", inst.log_records());
+        assert!(
+            common::logged(&inst, name),
+            "{name}: {:?}",
+            inst.log_records()
+        );
     }
     // Negative, zero and NaN steps; a communication point that is not the FMU's time.
     for (t, h) in [(0.0, -1e-4), (0.0, 0.0), (0.0, f64::NAN), (0.5, 1e-4)] {
@@ -141,7 +143,11 @@ fn misuse_returns_the_standards_status_with_a_reason() {
     inst.set_real(&[i_in], &[f64::NAN]).unwrap();
     let s = inst.do_step(0.0, 1e-4, true).unwrap();
     assert_eq!(s, Status::Warning);
-    assert!(logged(&inst, "not finite"), "{:?}", inst.log_records());
+    assert!(
+        common::logged(&inst, "not finite"),
+        "{:?}",
+        inst.log_records()
+    );
     let v = inst.get_real(&[f]).unwrap()[0];
     assert!(v.is_finite());
     // NULL arrays through the raw API: fmi2Error, no crash.
@@ -158,13 +164,13 @@ fn instantiate_fails_with_a_reason_without_resources() {
     let src = open();
     let dir = tempfile::tempdir().unwrap();
     let copy = dir.path().join("fmu");
-    copy_dir(src.directory(), &copy);
+    common::copy_dir(src.directory(), &copy);
     std::fs::remove_file(copy.join("resources/dispatch_table.json")).unwrap();
     let fmu = Fmu::open(&copy).unwrap();
     let e = fmu.instantiate("x", false, true).unwrap_err().to_string();
     assert!(e.contains("dispatch_table.json"), "{e}");
     let copy2 = dir.path().join("fmu2");
-    copy_dir(src.directory(), &copy2);
+    common::copy_dir(src.directory(), &copy2);
     std::fs::write(
         copy2.join("resources/dispatch_table.json"),
         "{\"format\": 3}",
@@ -176,19 +182,6 @@ fn instantiate_fails_with_a_reason_without_resources() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("dispatch_table.json"), "{e}");
-}
-
-fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let p = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &p);
-        } else {
-            std::fs::copy(e.path(), p).unwrap();
-        }
-    }
 }
 
 fn run(inst: &Instance, fmu: &Fmu, t0: f64, steps: usize, i: f64) -> Vec<f64> {

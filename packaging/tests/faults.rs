@@ -13,12 +13,6 @@ fn fmu(name: &str) -> Fmu {
     Fmu::open(common::paper_fmus().join(name)).unwrap()
 }
 
-fn logged(inst: &Instance, needle: &str) -> bool {
-    inst.log_records()
-        .iter()
-        .any(|r| r.message.contains(needle))
-}
-
 /// An instance through initialisation, with integer parameters set before it ends.
 fn ready(fmu: &Fmu, name: &str, ints: &[(&str, i32)]) -> Instance {
     let inst = fmu.instantiate(name, false, true).unwrap();
@@ -86,7 +80,11 @@ fn network_fmu_open_circuit_warns_once_and_carries_no_current() {
                 assert!(o[4..].iter().all(|&p| p == 0.0), "{o:?}");
             }
         }
-        assert!(logged(&inst, "open circuit"), "{:?}", inst.log_records());
+        assert!(
+            common::logged(&inst, "open circuit"),
+            "{:?}",
+            inst.log_records()
+        );
     }
 }
 
@@ -110,7 +108,11 @@ fn network_fmu_short_circuit_warns_and_stays_finite() {
         }
         assert_eq!(statuses[0], Status::Warning);
         assert!(statuses[1..].iter().all(|s| *s == Status::Ok));
-        assert!(logged(&inst, "short circuit"), "{:?}", inst.log_records());
+        assert!(
+            common::logged(&inst, "short circuit"),
+            "{:?}",
+            inst.log_records()
+        );
         let i = inst.get_real(&outs[..1]).unwrap()[0];
         assert!(i > 27.3, "beyond the rated current: {i} A");
     }
@@ -140,7 +142,11 @@ fn network_fmu_refuses_loads_and_inputs_without_an_answer() {
     inst.set_real(&reals(&net, &["h_max"]), &[1.3e-12]).unwrap();
     let e = inst.exit_initialization_mode().unwrap_err();
     assert_eq!(e.status, Status::Error);
-    assert!(logged(&inst, "at least 1e-9 s"), "{:?}", inst.log_records());
+    assert!(
+        common::logged(&inst, "at least 1e-9 s"),
+        "{:?}",
+        inst.log_records()
+    );
     // Inputs that overflow the solution: the step fails with a reason (found by fuzzing; it
     // used to return NaN with fmi2OK).
     let inst = ready(&net, "huge", &[("fidelity", 2)]);
@@ -148,7 +154,11 @@ fn network_fmu_refuses_loads_and_inputs_without_an_answer() {
     inst.set_real(&v, &[1.5e308, 1.5e308]).unwrap();
     let e = inst.do_step(0.0, DT, true).unwrap_err();
     assert_eq!(e.status, Status::Error);
-    assert!(logged(&inst, "not finite"), "{:?}", inst.log_records());
+    assert!(
+        common::logged(&inst, "not finite"),
+        "{:?}",
+        inst.log_records()
+    );
 }
 
 #[test]
@@ -178,7 +188,7 @@ fn network_fmu_at_start_up_with_every_input_zero_uses_the_nominal_frequency() {
             assert!(o.iter().all(|&x| x == 0.0), "no source, no current: {o:?}");
         }
         assert!(
-            logged(&inst, "no positive frequency"),
+            common::logged(&inst, "no positive frequency"),
             "{:?}",
             inst.log_records()
         );
@@ -241,7 +251,7 @@ fn dg_fmu_beyond_its_table_warns_and_takes_its_rating_share() {
     assert_eq!(flags & controller::Flags::ABOVE_TABLE as i32, 2);
     assert_eq!(o[2], 1.0 / 3.0);
     assert!(
-        logged(&inst, "beyond the dispatch table"),
+        common::logged(&inst, "beyond the dispatch table"),
         "{:?}",
         inst.log_records()
     );
@@ -254,7 +264,7 @@ fn dg_fmu_beyond_its_table_warns_and_takes_its_rating_share() {
         last = step_dg(&ctrl, &inst, k as f64 * DT, 20.0, 1e5);
         warned |= last.0 == Status::Warning;
     }
-    assert!(warned && logged(&inst, "clamped at f_max"));
+    assert!(warned && common::logged(&inst, "clamped at f_max"));
     assert_eq!(last.1[0], 51.0);
     assert_ne!(last.2 & controller::Flags::FREQ_HIGH as i32, 0);
 }
@@ -277,7 +287,7 @@ fn dg_fmu_table_file_that_cannot_be_read_is_an_error_with_a_reason() {
     }
     // A table of another string (2 DGs for this 3-DG FMU) in resources/: no instance.
     let copy = dir.path().join("two-dg-table");
-    copy_dir(ctrl.directory(), &copy);
+    common::copy_dir(ctrl.directory(), &copy);
     let two = design::Config::from_file(&common::example("paper-experiment.toml"))
         .unwrap()
         .table()
@@ -298,7 +308,11 @@ fn dg_fmu_table_file_that_cannot_be_read_is_an_error_with_a_reason() {
             .unwrap();
         let e = inst.exit_initialization_mode().unwrap_err();
         assert_eq!(e.status, Status::Error, "{file}");
-        assert!(logged(&inst, why), "{file}: {:?}", inst.log_records());
+        assert!(
+            common::logged(&inst, why),
+            "{file}: {:?}",
+            inst.log_records()
+        );
     }
 }
 
@@ -367,17 +381,4 @@ fn cli_simulates_open_and_short_circuits_in_both_engines() {
         summaries[0], summaries[1],
         "co-simulation = native through the faults"
     );
-}
-
-fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let p = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &p);
-        } else {
-            std::fs::copy(e.path(), p).unwrap();
-        }
-    }
 }

@@ -47,3 +47,26 @@ pub fn paper_config_with(grid_lines: &str) -> tempfile::NamedTempFile {
     std::io::Write::write_all(&mut f, text.as_bytes()).unwrap();
     f
 }
+
+/// Copies a folder tree (an unpacked FMU, to modify a copy).
+#[allow(dead_code)]
+pub fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let p = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &p);
+        } else {
+            std::fs::copy(e.path(), p).unwrap();
+        }
+    }
+}
+
+/// Whether an instance's log holds a message containing `needle`.
+#[allow(dead_code)]
+pub fn logged(inst: &importer::Instance, needle: &str) -> bool {
+    inst.log_records()
+        .iter()
+        .any(|r| r.message.contains(needle))
+}
