@@ -238,6 +238,31 @@ fn law_error(e: LawError) -> i32 {
     }
 }
 
+/// The read-only calls: checks `out`, finds the set-up controller behind `ctrl` and writes
+/// `f(controller)` to `*out`.
+///
+/// # Safety
+/// `ctrl` as for [`inner`]; `out` is NULL or points to writable storage for a `T`.
+unsafe fn read_into<T>(
+    ctrl: *const CascadeCtrl,
+    out: *mut T,
+    f: impl FnOnce(&DgController<'static, f32>) -> T,
+) -> i32 {
+    if let Err(e) = check_ptr(out) {
+        return e;
+    }
+    // SAFETY: forwarded contract.
+    let inner = match unsafe { inner(ctrl) } {
+        Ok(i) => i,
+        Err(e) => return e,
+    };
+    // SAFETY: `inner` points to a valid `Inner` (see `inner`), only read here.
+    let v = f(unsafe { &(*inner).ctrl });
+    // SAFETY: `out` is non-NULL, aligned (checked) and writable (contract).
+    unsafe { ptr::write(out, v) };
+    CASCADE_OK
+}
+
 /// The ABI version the library implements (`CASCADE_ABI_VERSION`).
 #[no_mangle]
 pub extern "C" fn cascade_abi_version() -> u32 {
@@ -386,20 +411,8 @@ pub unsafe extern "C" fn cascade_ctrl_output(
     ctrl: *const CascadeCtrl,
     out: *mut CascadeOut,
 ) -> i32 {
-    if let Err(e) = check_ptr(out) {
-        return e;
-    }
     // SAFETY: forwarded contract.
-    let inner = match unsafe { inner(ctrl) } {
-        Ok(i) => i,
-        Err(e) => return e,
-    };
-    // SAFETY: `inner` points to a valid `Inner` (see `inner`), only read here.
-    let inner = unsafe { &*inner };
-    let o = inner.ctrl.output();
-    // SAFETY: `out` is non-NULL, aligned (checked) and writable (contract).
-    unsafe { ptr::write(out, CascadeOut::from(o)) };
-    CASCADE_OK
+    unsafe { read_into(ctrl, out, |c| CascadeOut::from(c.output())) }
 }
 
 /// Copies the whole state into `*state` (to save it).
@@ -412,20 +425,8 @@ pub unsafe extern "C" fn cascade_ctrl_get_state(
     ctrl: *const CascadeCtrl,
     state: *mut CascadeState,
 ) -> i32 {
-    if let Err(e) = check_ptr(state) {
-        return e;
-    }
     // SAFETY: forwarded contract.
-    let inner = match unsafe { inner(ctrl) } {
-        Ok(i) => i,
-        Err(e) => return e,
-    };
-    // SAFETY: `inner` points to a valid `Inner` (see `inner`), only read here.
-    let inner = unsafe { &*inner };
-    let s = CascadeState::from(inner.ctrl.state);
-    // SAFETY: `state` is non-NULL, aligned (checked) and writable (contract).
-    unsafe { ptr::write(state, s) };
-    CASCADE_OK
+    unsafe { read_into(ctrl, state, |c| CascadeState::from(c.state)) }
 }
 
 /// Replaces the whole state by `*state` (to restore a saved one). Any values are accepted:
