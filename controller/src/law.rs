@@ -585,7 +585,9 @@ impl<R: Real> DgLaw<R> {
         v: R,
         i: R,
     ) -> Output<R> {
-        let omega = self.output(st).omega_rad_s;
+        // Only the frequency of the present output is needed (not its sin/cos).
+        let (gain, _) = self.gain(st.phi);
+        let omega = R::TWO_PI * self.frequency(st, gain, None).0;
         let m = fe.measure(v, i, omega, self.dt_s);
         self.step(curves, st, &m)
     }
@@ -603,6 +605,26 @@ impl<R: Real> DgLaw<R> {
         self.output_with(st, gain, phi_flag, Some(bias_hz), false)
     }
 
+    /// The output frequency of a state, Hz, clamped to `[f_min, f_max]`, and the flag of the
+    /// clamp that acted (if any); `gain = gain(st.phi)`.
+    #[inline(always)]
+    fn frequency(&self, st: &DgState<R>, gain: R, bias_hz: Option<R>) -> (R, u32) {
+        let p = &self.params;
+        // Zero without the phase-rate term (psi_err_rad is finite: checked in `step`).
+        let mut f_raw = p.f_min_hz + gain * st.p_f_w + self.psi_gain_hz_per_rad * st.psi_err_rad;
+        if let Some(b) = bias_hz {
+            f_raw += b;
+        }
+        let flags = if f_raw > p.f_max_hz {
+            Flags::FREQ_HIGH
+        } else if f_raw < p.f_min_hz {
+            Flags::FREQ_LOW
+        } else {
+            0
+        };
+        (f_raw.clamp_to(p.f_min_hz, p.f_max_hz), flags)
+    }
+
     /// [`output`](Self::output) with `gain(st.phi)` already known; `reduced`: the phase is
     /// known to be in `[0, 1]` (just after a step).
     #[inline(always)]
@@ -615,18 +637,8 @@ impl<R: Real> DgLaw<R> {
         reduced: bool,
     ) -> Output<R> {
         let p = &self.params;
-        // Zero without the phase-rate term (psi_err_rad is finite: checked in `step`).
-        let mut f_raw = p.f_min_hz + gain * st.p_f_w + self.psi_gain_hz_per_rad * st.psi_err_rad;
-        if let Some(b) = bias_hz {
-            f_raw += b;
-        }
-        let mut flags = st.flags | phi_flag;
-        if f_raw > p.f_max_hz {
-            flags |= Flags::FREQ_HIGH;
-        } else if f_raw < p.f_min_hz {
-            flags |= Flags::FREQ_LOW;
-        }
-        let f = f_raw.clamp_to(p.f_min_hz, p.f_max_hz);
+        let (f, freq_flags) = self.frequency(st, gain, bias_hz);
+        let flags = st.flags | phi_flag | freq_flags;
         let v = st.phi * p.v_pcc_v;
         let (s, c) = if reduced {
             st.theta_turns.sin_cos_turns_reduced()

@@ -37,7 +37,8 @@ pub trait Real:
     /// call, absolute error below 3e-7, a few dozen instructions); `f64` uses libm.
     fn sin_cos_turns(self) -> (Self, Self);
     /// [`sin_cos_turns`](Self::sin_cos_turns) for `x` in `[0, 1]` (the law's phase after a
-    /// step), the same values there without the range reduction; for other `x` the result is
+    /// step) without the range reduction: the same values there for `f32`, within 4e-16 for
+    /// `f64` (an octant polynomial instead of libm's `sincos`); for other `x` the result is
     /// finite (for finite `x`) but not accurate.
     #[inline]
     fn sin_cos_turns_reduced(self) -> (Self, Self) {
@@ -119,6 +120,10 @@ impl Real for f64 {
         // Reduce first so that large arguments keep their accuracy.
         let r = self - libm::round(self);
         libm::sincos(Self::TWO_PI * r)
+    }
+    #[inline]
+    fn sin_cos_turns_reduced(self) -> (Self, Self) {
+        sin_cos_octant_f64(self)
     }
     #[inline]
     fn atan2(self, x: Self) -> Self {
@@ -234,6 +239,52 @@ fn sin_cos_octant_f32(x: f32) -> (f32, f32) {
     }
 }
 
+/// `(sin 2πx, cos 2πx)` in double precision for `x ∈ [−1/8, 9/8)` (the law's phase after its
+/// reduction to `[0, 1)`), the f64 twin of [`sin_cos_octant_f32`]: the quadrant `q` and
+/// `y = x − q/4 ∈ [−1/8, 1/8]` are exact, `a = 2πy ∈ [−π/4, π/4]`, and the polynomials are
+/// those of fdlibm's kernels (`sin`: odd, degree 13; `cos`: even, degree 14, with its
+/// `1 − a²/2` split for accuracy near `|a| = π/4`); error within a few units in the last place
+/// of libm's `sincos`, without its general argument reduction (`rem_pio2`) and `round`.
+/// Finite but inaccurate for finite `x` outside that range.
+#[inline]
+fn sin_cos_octant_f64(x: f64) -> (f64, f64) {
+    const S: [f64; 6] = [
+        -0.16666666666666632,
+        0.00833333333332249,
+        -0.0001984126982985795,
+        2.7557313707070068e-06,
+        -2.5050760253406863e-08,
+        1.58969099521155e-10,
+    ];
+    const C: [f64; 6] = [
+        0.0416666666666666,
+        -0.001388888888887411,
+        2.480158728947673e-05,
+        -2.7557314351390663e-07,
+        2.087572321298175e-09,
+        -1.1359647557788195e-11,
+    ];
+    // As in the f32 twin: for x ≥ −1/8 the conversion truncates 4x + 1/2, i.e. rounds 4x to
+    // the nearest quadrant (saturating for huge x, 0 for NaN: never undefined).
+    let q = (4.0 * x + 0.5) as i64;
+    let y = x - 0.25 * q as f64;
+    let a = core::f64::consts::TAU * y;
+    let z = a * a;
+    let w = z * z;
+    let rs = S[1] + z * (S[2] + z * S[3]) + z * w * (S[4] + z * S[5]);
+    let s = a + a * z * (S[0] + z * rs);
+    let rc = z * (C[0] + z * (C[1] + z * C[2])) + w * w * (C[3] + z * (C[4] + z * C[5]));
+    let hz = 0.5 * z;
+    let one_minus_hz = 1.0 - hz;
+    let c = one_minus_hz + (((1.0 - one_minus_hz) - hz) + z * rc);
+    match q & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;
@@ -305,5 +356,31 @@ mod tests {
         assert_eq!(f64::NAN.clamp_to(1.0, 2.0), 1.0);
         assert_eq!(5.0f64.clamp_to(1.0, 2.0), 2.0);
         assert_eq!(f64::NAN.max(3.0), 3.0);
+    }
+
+    #[test]
+    fn f64_reduced_sine_matches_libm() {
+        // The law's phase range [0, 1) plus a margin, densely, and the quadrant boundaries.
+        let mut worst = 0.0f64;
+        let n = 400_000;
+        let probe = |x: f64, worst: &mut f64| {
+            let (s, c) = x.sin_cos_turns_reduced();
+            let (se, ce) = libm::sincos(core::f64::consts::TAU * (x - libm::round(x)));
+            *worst = worst.max((s - se).abs()).max((c - ce).abs());
+        };
+        for k in 0..n {
+            probe(-0.125 + 1.25 * (k as f64) / (n as f64), &mut worst);
+        }
+        for q in 0..=4 {
+            let b = 0.25 * q as f64 - 0.125;
+            for d in [-1e-12, -f64::EPSILON, 0.0, f64::EPSILON, 1e-12] {
+                probe(b + d, &mut worst);
+            }
+        }
+        std::eprintln!("f64 reduced sin/cos: worst absolute error vs libm {worst:e}");
+        assert!(worst < 1e-15, "worst error {worst}");
+        assert_eq!(0.0f64.sin_cos_turns_reduced(), (0.0, 1.0));
+        let (s, c) = f64::NAN.sin_cos_turns_reduced();
+        assert!(s.is_nan() && c.is_nan());
     }
 }

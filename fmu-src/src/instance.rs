@@ -135,6 +135,7 @@ impl VarIndex {
         self.source == (vars.as_ptr() as usize, vars.len())
     }
 
+    #[inline]
     fn entry(&self, ty: BaseType, vr: u32) -> Entry {
         let slot = type_slot(ty);
         match &self.dense[slot] {
@@ -157,12 +158,14 @@ impl VarIndex {
     }
 
     /// Whether a variable of this base type and value reference exists.
+    #[inline]
     pub(crate) fn known(&self, ty: BaseType, vr: u32) -> bool {
         self.entry(ty, vr).len > 0
     }
 
     /// `Some(true)` if the variable exists and some alias may be set in `state`, `Some(false)`
     /// if it exists and may not, `None` if it does not exist.
+    #[inline]
     pub(crate) fn settable(&self, ty: BaseType, vr: u32, state: State) -> Option<bool> {
         let e = self.entry(ty, vr);
         (e.len > 0).then_some(e.settable & state.bit() != 0)
@@ -689,15 +692,22 @@ impl<M: Fmi2Model> Instance<M> {
         (self.model, self.logger)
     }
 
-    /// Debug trace of a call (category `logCalls`).
+    /// Debug trace of a call (category `logCalls`), if that category is on: checked inline,
+    /// the line itself is formatted out of the hot path.
     #[inline]
     pub(crate) fn trace(&self, func: Func) {
         if self.logger.calls_enabled() {
-            self.logger.emit(
-                Status::Ok,
-                crate::logger::LOG_CALLS,
-                &format!("{func} (state {})", self.layer.state),
-            );
+            self.trace_line(func);
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn trace_line(&self, func: Func) {
+        self.logger.emit(
+            Status::Ok,
+            crate::logger::LOG_CALLS,
+            &format!("{func} (state {})", self.layer.state),
+        );
     }
 }

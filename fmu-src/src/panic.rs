@@ -56,20 +56,37 @@ pub(crate) fn install_hook() {
 }
 
 /// Marks the current thread as inside an FMI call for its lifetime.
-pub(crate) struct CallGuard(());
+///
+/// Holds a pointer to this thread's depth counter, so that entering and leaving cost one
+/// thread-local lookup (in a shared library each lookup is a `__tls_get_addr` call), not two.
+pub(crate) struct CallGuard(*const Cell<u32>);
 
 impl CallGuard {
+    #[inline]
     pub(crate) fn enter() -> Self {
         // LAST_PANIC is not cleared here: the hook overwrites it for every panic raised inside a
         // call, and `describe_and_drop` takes it, so a stale text is never reported.
-        let _ = DEPTH.try_with(|d| d.set(d.get().saturating_add(1)));
-        CallGuard(())
+        // `DEPTH` has a const initialiser and no destructor, so it is never torn down while the
+        // thread runs: `try_with` fails only in theory, and then the guard counts nothing.
+        let depth = DEPTH
+            .try_with(|d| {
+                d.set(d.get().saturating_add(1));
+                d as *const Cell<u32>
+            })
+            .unwrap_or(std::ptr::null());
+        CallGuard(depth)
     }
 }
 
 impl Drop for CallGuard {
+    #[inline]
     fn drop(&mut self) {
-        let _ = DEPTH.try_with(|d| d.set(d.get().saturating_sub(1)));
+        // SAFETY: a non-null pointer came from `DEPTH.try_with` on this thread (the guard is not
+        // `Send`: it holds a raw pointer), and a thread-local without a destructor outlives every
+        // stack frame of its thread, so the `Cell` is still alive and only this thread touches it.
+        if let Some(d) = unsafe { self.0.as_ref() } {
+            d.set(d.get().saturating_sub(1));
+        }
     }
 }
 
