@@ -447,8 +447,63 @@ fn native_seconds(
     Ok((s, last.expect("at least one repetition")))
 }
 
+/// How far a native run of Case 1 at a coarser communication step `coarse.run.dt_s` is from
+/// the run at the scenario's 1/12800 s, over the whole run: the largest |Δf| (Hz) and
+/// |ΔP|/max(|P|, 1 W) of any DG at every time both runs reach (the coarse step's multiples
+/// that are also multiples of 1/12800 s to 1e-9 s), and the time of the largest |Δf|.
+fn deviation_from_fine(
+    plant: &Plant,
+    fine: &Scenario,
+    coarse: &Scenario,
+    fid: Fidelity,
+) -> Result<Value, String> {
+    let flat = plant.table.flat::<f64>();
+    // Per step: time, each DG's frequency (Hz) and power (W).
+    type Samples = Vec<(f64, Vec<f64>, Vec<f64>)>;
+    let samples = |sc: &Scenario| -> Result<Samples, String> {
+        let mut lp = Loop::new(plant, sc, &flat, SchemeKind::Optimal, fid)?;
+        let steps = (sc.run.t_end_s / sc.run.dt_s).round() as u64;
+        let mut v = Vec::with_capacity(steps as usize);
+        for _ in 0..steps {
+            lp.advance()?;
+            let s = lp.snapshot();
+            v.push((s.t_s, s.out.iter().map(|o| o.f_hz).collect(), s.p_w.clone()));
+        }
+        Ok(v)
+    };
+    let reference = samples(fine)?;
+    let coarse_run = samples(coarse)?;
+    let (mut df, mut dp, mut at, mut compared) = (0.0f64, 0.0f64, 0.0, 0usize);
+    let mut j = 0;
+    for (t, f, p) in &coarse_run {
+        while j + 1 < reference.len() && reference[j].0 < t - 1e-9 {
+            j += 1;
+        }
+        let (tr, fr, pr) = &reference[j];
+        if (tr - t).abs() > 1e-9 {
+            continue;
+        }
+        compared += 1;
+        for k in 0..f.len() {
+            let d = (f[k] - fr[k]).abs();
+            if d > df {
+                df = d;
+                at = *t;
+            }
+            dp = dp.max((p[k] - pr[k]).abs() / pr[k].abs().max(1.0));
+        }
+    }
+    Ok(json!({
+        "compared_times": compared,
+        "max_abs_df_hz": df,
+        "at_t_s": at,
+        "max_rel_dp": dp,
+        "reference_dt_s": fine.run.dt_s,
+    }))
+}
+
 /// The co-simulation runs of Case 1: (fidelity, communication step).
-fn case1_runs() -> [(Fidelity, f64, &'static str); 3] {
+fn case1_runs() -> [(Fidelity, f64, &'static str); 4] {
     [
         (
             Fidelity::Phasor,
@@ -459,6 +514,11 @@ fn case1_runs() -> [(Fidelity, f64, &'static str); 3] {
             Fidelity::Phasor,
             1e-3,
             "1 ms, the step docs/plant-cosimulation.md gives for phasor fidelity",
+        ),
+        (
+            Fidelity::Phasor,
+            1e-2,
+            "10 ms: half a 50 Hz cycle, about the shortest time a phasor model resolves",
         ),
         (
             Fidelity::Emt,
@@ -478,6 +538,12 @@ fn cosim_section(cfg: &design::Config, opts: &Options) -> Result<Value, String> 
         let fmu_s = cosim_seconds(&opts.fmus, &plant, &sc, fid, reps)?;
         let (native_s, _) = native_seconds(&plant, &sc, fid, reps)?;
         let steps = (t_end / dt).round();
+        let fine = case1(1.0 / 12_800.0, t_end)?;
+        let deviation = if dt > fine.run.dt_s {
+            deviation_from_fine(&plant, &fine, &sc, fid)?
+        } else {
+            Value::Null
+        };
         runs.push(json!({
             "fidelity": fid.name(),
             "dt_s": dt,
@@ -487,11 +553,12 @@ fn cosim_section(cfg: &design::Config, opts: &Options) -> Result<Value, String> 
             "fmu": {"wall_s": fmu_s, "real_time_factor": t_end / fmu_s, "us_per_step": fmu_s * 1e6 / steps},
             "native": {"wall_s": native_s, "real_time_factor": t_end / native_s, "us_per_step": native_s * 1e6 / steps},
             "fmu_over_native": fmu_s / native_s,
+            "deviation_from_fine": deviation,
         }));
     }
     Ok(json!({
         "runs": runs,
-        "notes": "Case 1 (examples/paper-case1.toml), optimal scheme. fmu: 3 × DgController.fmu + CascadedNetwork.fmu stepped by importer::master::System (Gauss-Seidel), instantiation and initialisation not timed; native: sim::Loop (the same code without FMI). Real-time factor = simulated time / wall-clock time",
+        "notes": "Case 1 (examples/paper-case1.toml), optimal scheme. fmu: 3 × DgController.fmu + CascadedNetwork.fmu stepped by importer::master::System (Gauss-Seidel), instantiation and initialisation not timed; native: sim::Loop (the same code without FMI). Real-time factor = simulated time / wall-clock time; deviation_from_fine: the native run at this step against the native run at 1/12800 s, at every time both reach (not timed)",
     }))
 }
 

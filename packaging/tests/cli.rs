@@ -279,10 +279,20 @@ fn bench_smoke_run_reports_every_figure() {
     }
     assert!(positive(&v["fmu"]["ratio_dg_controller_over_dahlquist"]));
     let runs = v["cosim"]["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 3);
+    assert_eq!(runs.len(), 4);
     for r in runs {
         assert!(positive(&r["fmu"]["real_time_factor"]), "{r}");
         assert!(positive(&r["native"]["real_time_factor"]), "{r}");
+        // Coarser phasor steps say how far they are from the 1/12800 s run.
+        let coarse = r["dt_s"].as_f64().unwrap() > 1.0 / 12_800.0;
+        let d = &r["deviation_from_fine"];
+        if coarse {
+            assert!(d["compared_times"].as_u64().unwrap() > 0, "{r}");
+            let dp = d["max_rel_dp"].as_f64().unwrap();
+            assert!(dp.is_finite() && dp >= 0.0, "{r}");
+        } else {
+            assert!(d.is_null(), "{r}");
+        }
     }
     // Without --python the reference loop is skipped, and says so.
     assert!(v["python_reference"]["skipped"].is_string(), "{v}");
