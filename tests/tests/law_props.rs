@@ -2,40 +2,13 @@
 //! f64, the outputs stay finite and in range. (Kept here, not in `controller/`, so that the
 //! core has no dev-dependency that rustc 1.63 cannot build.)
 
-use controller::{Curves, DgController, Measurement, Params, PhaseRate, Scheme};
+use controller::{Curves, DgController, Measurement, Params, PhaseRate};
 use proptest::prelude::*;
 
-const I_A: [f64; 3] = [1.0, 10.0, 20.0];
-const G_W: [f64; 9] = [10.0, 100.0, 1000.0, 20.0, 200.0, 500.0, 30.0, 300.0, 500.0];
-const SUM_W: [f64; 3] = [60.0, 600.0, 2000.0];
-
-fn curves() -> Curves<'static, f64> {
-    Curves::new(&I_A, &G_W, &SUM_W).unwrap()
-}
-
-fn params(index: usize) -> Params<f64> {
-    Params {
-        index,
-        v_pcc_v: 110.0,
-        f_min_hz: 49.0,
-        f_max_hz: 51.0,
-        h_hz_per_pu: 0.1,
-        s_base_va: 1000.0,
-        w_c_rad_s: 100.0 * std::f64::consts::PI,
-        i_min_a: 0.5,
-        phi_min: 1e-3,
-        scheme: Scheme::Optimal,
-        phase_rate: PhaseRate::off(),
-    }
-}
-
-fn meas(i: f64, p: f64, q: f64) -> Measurement<f64> {
-    Measurement {
-        i_rms_a: i,
-        p_w: p,
-        q_var: q,
-    }
-}
+#[path = "../../controller/tests/common/fixture.rs"]
+#[allow(dead_code)]
+mod fixture;
+use fixture::{curves, meas, params};
 
 fn any_f64() -> impl Strategy<Value = f64> {
     prop_oneof![
