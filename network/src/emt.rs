@@ -11,7 +11,39 @@
 //! ```
 //!
 //! Each DG's two implicit equations are solved for `(i_f, v_c)` as an affine function of the
-//! new string current, which then follows from one scalar equation: one step costs O(n).
+//! new string current, which then follows from one scalar equation: one substep costs O(n).
+//!
+//! ## The composite map of a held step
+//!
+//! With the inverter voltages `u` held over a step (as [`Emt::step_into`] has them), the m
+//! substeps of the step are one linear map of a given `(h, load, m)`, the *key*:
+//! `z⁺ = A·z + B·u`, on the reduced state `z` = `(i_f, v_c)` of each DG with a capacitor and
+//! `i_s` (none when the load is open: then `i_s⁺ = 0`; a DG without a capacitor has
+//! `i_f⁺ = i_s⁺` and `v_c` untouched, exactly as after the substeps). Its p + n columns are
+//! built by running the same substeps on unit vectors: the same discretisation, results equal
+//! to rounding (a property test checks 1e-12 of the run's scale). One step is then one dense
+//! product of `p (p + n)` multiply-adds (p = 2 n_cap + 1) instead of m·O(n) work.
+//!
+//! [`StepMethod::Auto`] (the default) uses it when both hold:
+//! * it is cheaper per step: a cost model (see `composite_pays`: substeps ≈ m·(12 + 3.4 n_cap +
+//!   0.6 n_bare) ns, map ≈ 15 + 0.5 n + 0.13·rows·(p + n) ns, rows = p rounded up to 8, measured
+//!   with `cargo bench -p network --bench emt`) and at most 2¹⁶ entries (512 KiB). With 16
+//!   substeps (Case 1's 1/12800 s in steps of ≤ 5 µs) this is up to about 70 DGs with
+//!   capacitors, with one substep never;
+//! * its key has been the key of the last `p + n` held steps (ski rental: building costs as
+//!   much as `p + n` steps by substeps, so one rents that long before buying); then one column
+//!   is built per step (so a step never costs more than twice a substep step, whatever m is),
+//!   and the map is used from the `2 (p + n)`-th step of the key on (n = 3: the 20th).
+//!
+//! A load that changes at every step (the network FMU's `R_load`, `L_load` are inputs) never
+//! builds, and costs what it did before; in the worst case (a key that changes just before its
+//! map is complete) the building adds half of the steps' work. The map lives in the
+//! discretisation of its `(h, load)` (compared as that is) with its m, so it is never used with
+//! another circuit, step, substep length or load. The state of the rule ([`Schedule`]) is part of
+//! the model: a clone continues bit for bit; a model restored from its state alone continues
+//! equal to rounding, and bit for bit with [`Emt::set_schedule`].
+
+use std::sync::Arc;
 
 use crate::phasor::Solution;
 use crate::{check_load, Circuit, CircuitError, Load};
@@ -60,6 +92,8 @@ struct Discretisation {
     dg: Vec<DgCoef>,
     /// `Σ (β_v + R_d β_i) − Σ R_d − R_tot`: d g(x⁺) / d i_s⁺.
     g1: f64,
+    /// The composite map of `composite.m` of these substeps (built or being built).
+    composite: Option<Composite>,
 }
 
 /// One DG's constants for a substep (the circuit's values and those derived from them).
@@ -77,6 +111,240 @@ struct DgCoef {
     beta: [f64; 2],
 }
 
+/// The map of one held step, `z⁺ = A·z + B·u`, on the reduced state `z`: `(i_f, v_c)` of each
+/// DG with a filter capacitor, in string order, then `i_s` unless the load is open (then
+/// `i_s⁺ = 0`). The other entries follow exactly as after the substeps: a DG without a
+/// capacitor has `i_f⁺ = i_s⁺` and its `v_c` untouched (the substeps neither read nor write
+/// it, nor read its `i_f`).
+#[derive(Clone, Debug, PartialEq)]
+struct Composite {
+    /// Substeps composed (of the discretisation that holds the map).
+    m: usize,
+    /// Length of `z`, and of a column of the matrix (`p` rounded up to whole [`LANES`]).
+    p: usize,
+    rows: usize,
+    /// `[A | B]`, column-major, `rows` × (p + n) (rows `p..` zero): column j is the step of the
+    /// unit vector `e_j` of `(z, u)`. Columns `0..built` are done. Shared by clones (FMU
+    /// state snapshots).
+    mat: Arc<Vec<f64>>,
+    built: usize,
+    /// Scratch: `(z, u)` of a step; `z⁺` (`rows` long); the state and inputs a column is
+    /// built from.
+    w: Vec<f64>,
+    z: Vec<f64>,
+    scratch: State,
+    u: Vec<f64>,
+}
+
+/// Rows of the composite map computed together (accumulators held in registers).
+const LANES: usize = 8;
+
+impl Composite {
+    fn new(n: usize, p: usize, m: usize) -> Composite {
+        let rows = p.div_ceil(LANES) * LANES;
+        Composite {
+            m,
+            p,
+            rows,
+            mat: Arc::new(vec![0.0; rows * (p + n)]),
+            built: 0,
+            w: vec![0.0; p + n],
+            z: vec![0.0; rows],
+            scratch: State {
+                i_f_a: vec![0.0; n],
+                v_c_v: vec![0.0; n],
+                i_s_a: 0.0,
+            },
+            u: vec![0.0; n],
+        }
+    }
+
+    /// `z` of state `s`.
+    fn gather(dg: &[DgCoef], open: bool, s: &State, z: &mut [f64]) {
+        let mut j = 0;
+        for (k, c) in dg.iter().enumerate() {
+            if c.cap {
+                z[j] = s.i_f_a[k];
+                z[j + 1] = s.v_c_v[k];
+                j += 2;
+            }
+        }
+        if !open {
+            z[j] = s.i_s_a;
+        }
+    }
+
+    /// Writes `z` into state `s`, with `i_f = i_s` for DGs without a capacitor and `i_s = 0`
+    /// for an open load.
+    fn scatter(dg: &[DgCoef], open: bool, z: &[f64], s: &mut State) {
+        let mut j = 0;
+        for (k, c) in dg.iter().enumerate() {
+            if c.cap {
+                s.i_f_a[k] = z[j];
+                s.v_c_v[k] = z[j + 1];
+                j += 2;
+            }
+        }
+        let i_s = if open { 0.0 } else { z[j] };
+        for (c, i_f) in dg.iter().zip(s.i_f_a.iter_mut()) {
+            if !c.cap {
+                *i_f = i_s;
+            }
+        }
+        s.i_s_a = i_s;
+    }
+
+    /// Builds the next column: the m substeps of `d` (and [`Emt::finish`]) from a unit vector.
+    fn build_column(&mut self, d: &Discretisation) {
+        let (j, p, open) = (self.built, self.p, d.load.is_open());
+        self.z.fill(0.0);
+        self.u.fill(0.0);
+        if j < p {
+            self.z[j] = 1.0;
+        } else {
+            self.u[j - p] = 1.0;
+        }
+        Composite::scatter(&d.dg, open, &self.z, &mut self.scratch);
+        for i in 0..self.m {
+            Emt::substep(&mut self.scratch, d, &self.u, &self.u, i > 0);
+        }
+        Emt::finish(&mut self.scratch, d);
+        let rows = self.rows;
+        let col = &mut Arc::make_mut(&mut self.mat)[j * rows..j * rows + p];
+        Composite::gather(&d.dg, open, &self.scratch, col);
+        self.built += 1;
+    }
+
+    /// One held step with inputs `u`: `z⁺ = [A | B]·(z, u)`.
+    fn step(&mut self, dg: &[DgCoef], open: bool, s: &mut State, u: &[f64]) {
+        let (p, rows) = (self.p, self.rows);
+        Composite::gather(dg, open, s, &mut self.w[..p]);
+        self.w[p..].copy_from_slice(u);
+        // LANES rows at a time, column by column (each row summed in column order).
+        for (b, zb) in self.z.chunks_exact_mut(LANES).enumerate() {
+            let mut acc = [0.0; LANES];
+            for (col, &x) in self.mat.chunks_exact(rows).zip(&self.w) {
+                let a: &[f64; LANES] = col[b * LANES..(b + 1) * LANES].try_into().expect("LANES");
+                for (r, &a) in acc.iter_mut().zip(a) {
+                    *r += a * x;
+                }
+            }
+            zb.copy_from_slice(&acc);
+        }
+        Composite::scatter(dg, open, &self.z[..p], s);
+    }
+}
+
+/// Whether the held step of `m` substeps with `d` goes through the composite map: updates the
+/// schedule, builds what the rule says is due (see the module docs) and returns whether the
+/// map is complete.
+fn plan(
+    schedule: &mut Option<Schedule>,
+    method: StepMethod,
+    d: &mut Discretisation,
+    m: usize,
+) -> bool {
+    let m64 = m as u64;
+    let seen = match *schedule {
+        Some(s) if s.h_s == d.h && s.load == d.load && s.substeps == m64 => {
+            s.seen.saturating_add(1)
+        }
+        _ => 1,
+    };
+    *schedule = Some(Schedule {
+        h_s: d.h,
+        load: d.load,
+        substeps: m64,
+        seen,
+    });
+    if method == StepMethod::Substeps {
+        return false;
+    }
+    let n = d.dg.len();
+    if let Some(c) = &d.composite {
+        if c.m == m && c.built == c.p + n {
+            return true;
+        }
+    }
+    let n_cap = d.dg.iter().filter(|c| c.cap).count();
+    let p = 2 * n_cap + usize::from(!d.load.is_open());
+    let cols = p + n;
+    let due = if method == StepMethod::Composite {
+        cols
+    } else if composite_pays(n, n_cap, p, m) {
+        // Substeps for `cols` steps (as long as the whole build takes), then one column per
+        // step: the map is used from step `2·cols` on.
+        seen.saturating_sub(cols as u64).min(cols as u64) as usize
+    } else {
+        0
+    };
+    let mut c = match d.composite.take() {
+        Some(c) if c.m == m => c,
+        _ if due == 0 => return false,
+        _ => Composite::new(n, p, m),
+    };
+    while c.built < due {
+        c.build_column(d);
+    }
+    let ready = c.built == cols;
+    d.composite = Some(c);
+    ready
+}
+
+/// Most entries of a composite map (512 KiB): bounds its memory.
+const MAX_COMPOSITE_ENTRIES: usize = 1 << 16;
+
+/// The cost model of a held step, ns (measured with `cargo bench -p network --bench emt` on
+/// the development machine; only the ratios matter). By substeps:
+/// `m·(SUB_FIXED + SUB_CAP·n_cap + SUB_BARE·(n − n_cap))`; by the composite map:
+/// `DENSE_FIXED + DENSE_DG·n + DENSE_ENTRY·rows·(p + n)` (`rows`: p rounded up to whole
+/// [`LANES`]). The parts both share (the discretisation's check, the outputs) are left out.
+const SUB_FIXED: f64 = 12.0;
+const SUB_CAP: f64 = 3.4;
+const SUB_BARE: f64 = 0.6;
+const DENSE_FIXED: f64 = 15.0;
+const DENSE_DG: f64 = 0.5;
+const DENSE_ENTRY: f64 = 0.13;
+
+/// Whether the composite map (reduced state of length `p`) is cheaper per held step than `m`
+/// substeps, and small enough.
+fn composite_pays(n: usize, n_cap: usize, p: usize, m: usize) -> bool {
+    let entries = p.div_ceil(LANES) * LANES * (p + n);
+    let (nf, cf) = (n as f64, n_cap as f64);
+    let sub = m as f64 * (SUB_FIXED + SUB_CAP * cf + SUB_BARE * (nf - cf));
+    let dense = DENSE_FIXED + DENSE_DG * nf + DENSE_ENTRY * entries as f64;
+    entries <= MAX_COMPOSITE_ENTRIES && dense < sub
+}
+
+/// How [`Emt::step_into`] (inputs held over the step) advances the state. Both methods are
+/// the same m trapezoidal substeps; they differ in rounding only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepMethod {
+    /// The composite map where the cost model says it is cheaper, once the step's key has
+    /// repeated long enough to pay for building it; else the substeps (see the module docs).
+    Auto,
+    /// Always the m substeps.
+    Substeps,
+    /// Always the composite map, built in full at the first step of every key, whatever it
+    /// costs (for tests and benchmarks).
+    Composite,
+}
+
+/// The key of the last held step ([`Emt::step_into`]) and for how many consecutive held steps
+/// it has been the key: with the cost model, what decides when the composite map is built and
+/// used. Part of the model's state for reproducibility only: any value gives results equal to
+/// rounding, and the map is only ever used with the key it was built for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Schedule {
+    /// Substep length, s.
+    pub h_s: f64,
+    /// Substeps per step.
+    pub substeps: u64,
+    pub load: Load,
+    /// Consecutive held steps with this key, the last one included.
+    pub seen: u64,
+}
+
 /// The EMT model of a string.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Emt {
@@ -84,6 +352,9 @@ pub struct Emt {
     h_max_s: f64,
     state: State,
     disc: Option<Discretisation>,
+    method: StepMethod,
+    schedule: Option<Schedule>,
+    used_composite: bool,
 }
 
 impl Emt {
@@ -105,11 +376,40 @@ impl Emt {
                 i_s_a: 0.0,
             },
             disc: None,
+            method: StepMethod::Auto,
+            schedule: None,
+            used_composite: false,
         })
     }
 
     pub fn circuit(&self) -> &Circuit {
         &self.circuit
+    }
+
+    pub fn method(&self) -> StepMethod {
+        self.method
+    }
+
+    /// Chooses how held steps are advanced (default [`StepMethod::Auto`]).
+    pub fn set_method(&mut self, method: StepMethod) {
+        self.method = method;
+    }
+
+    /// The schedule of the composite map (`None` before the first held step).
+    pub fn schedule(&self) -> Option<Schedule> {
+        self.schedule
+    }
+
+    /// Restores a schedule (with [`Emt::set_state`], a restored model then makes the same
+    /// choices, so the same bits, as the one it was taken from; its next step builds at once
+    /// the part of the map that the schedule says is due).
+    pub fn set_schedule(&mut self, schedule: Option<Schedule>) {
+        self.schedule = schedule;
+    }
+
+    /// Whether the last step went through the composite map.
+    pub fn used_composite(&self) -> bool {
+        self.used_composite
     }
 
     pub fn state(&self) -> &State {
@@ -197,6 +497,7 @@ impl Emt {
             r_tot,
             dg,
             g1,
+            composite: None,
         })
     }
 
@@ -221,15 +522,14 @@ impl Emt {
     /// and the new `i_s`, the `β·i_s` part is still to be added), adds the DG's term of
     /// `g(x)`, and leaves this substep's `α` in place. [`Emt::finish`] completes the last one.
     /// The arithmetic is that of separate passes (g, then α, then β), in the same order.
-    fn substep(&mut self, d: &Discretisation, u0: &[f64], u1: &[f64], pending: bool) {
+    fn substep(s: &mut State, d: &Discretisation, u0: &[f64], u1: &[f64], pending: bool) {
         let a = 0.5 * d.h;
         let open = d.load.is_open();
         if open {
             // An open circuit interrupts the string current at once (an ideal switch). Within
             // a step every substep is open, so a pending update adds β·0 either way.
-            self.state.i_s_a = 0.0;
+            s.i_s_a = 0.0;
         }
-        let s = &mut self.state;
         let i_s = s.i_s_a;
         let mut g0 = -d.r_tot * i_s;
         let mut g_plus0 = 0.0;
@@ -268,8 +568,7 @@ impl Emt {
     }
 
     /// Completes the last substep's update (see [`Emt::substep`]).
-    fn finish(&mut self, d: &Discretisation) {
-        let s = &mut self.state;
+    fn finish(s: &mut State, d: &Discretisation) {
         let i_s = s.i_s_a;
         let states = s.i_f_a.iter_mut().zip(s.v_c_v.iter_mut());
         for (c, (i_f, v_c)) in d.dg.iter().zip(states) {
@@ -282,13 +581,9 @@ impl Emt {
         }
     }
 
-    /// The number of substeps for a step `dt_s`, their length, and the discretisation for them
-    /// (taken out of `self.disc`: the caller puts it back).
-    fn prepare(
-        &mut self,
-        dt_s: f64,
-        load: &Load,
-    ) -> Result<(usize, f64, Discretisation), CircuitError> {
+    /// The number of substeps for a step `dt_s` and their length; `self.disc` is their
+    /// discretisation afterwards.
+    fn prepare(&mut self, dt_s: f64, load: &Load) -> Result<(usize, f64), CircuitError> {
         check_load(load)?;
         let m = (dt_s / self.h_max_s).ceil().max(1.0);
         if m > MAX_SUBSTEPS {
@@ -306,7 +601,7 @@ impl Emt {
         if fresh {
             self.disc = Some(self.discretise(h, load)?);
         }
-        Ok((m, h, self.disc.take().expect("set above")))
+        Ok((m, h))
     }
 
     /// Advances by `dt_s` with inverter voltages given by `source(k, t)` for `t ∈ [0, dt_s]`
@@ -320,7 +615,8 @@ impl Emt {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(CircuitError(format!("step {dt_s} s must be positive")));
         }
-        let (m, h, d) = self.prepare(dt_s, load)?;
+        let (m, h) = self.prepare(dt_s, load)?;
+        let d = self.disc.as_ref().expect("prepared");
         let n = self.circuit.n();
         let mut u0: Vec<f64> = (0..n).map(|k| source(k, 0.0)).collect();
         let mut u1 = vec![0.0; n];
@@ -329,13 +625,12 @@ impl Emt {
             for (k, u) in u1.iter_mut().enumerate() {
                 *u = source(k, t);
             }
-            self.substep(&d, &u0, &u1, j > 1);
+            Emt::substep(&mut self.state, d, &u0, &u1, j > 1);
             std::mem::swap(&mut u0, &mut u1);
         }
-        self.finish(&d);
-        let out = self.outputs(&d, &u0);
-        self.disc = Some(d);
-        Ok(out)
+        Emt::finish(&mut self.state, d);
+        self.used_composite = false;
+        Ok(self.outputs(d, &u0))
     }
 
     /// Advances by `dt_s` with the inverter voltages `u` held over the step.
@@ -351,8 +646,10 @@ impl Emt {
     }
 
     /// [`Emt::step`] into `out`, reusing its vectors: no allocation once they have the length
-    /// n. The same arithmetic as [`Emt::step_with`] with a held source, so the same bits.
-    /// After an error, the state and `out` are unchanged.
+    /// n (except while a composite map is built). By substeps, the same arithmetic as
+    /// [`Emt::step_with`] with a held source, so the same bits; by the composite map (see the
+    /// module docs), the same to rounding. After an error, the state, the schedule and `out`
+    /// are unchanged.
     pub fn step_into(
         &mut self,
         dt_s: f64,
@@ -375,13 +672,20 @@ impl Emt {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(CircuitError(format!("step {dt_s} s must be positive")));
         }
-        let (m, _, d) = self.prepare(dt_s, load)?;
-        for j in 0..m {
-            self.substep(&d, u, u, j > 0);
+        let (m, _) = self.prepare(dt_s, load)?;
+        // No error from here on.
+        let d = self.disc.as_mut().expect("prepared");
+        self.used_composite = plan(&mut self.schedule, self.method, d, m);
+        if self.used_composite {
+            let c = d.composite.as_mut().expect("planned");
+            c.step(&d.dg, d.load.is_open(), &mut self.state, u);
+        } else {
+            for j in 0..m {
+                Emt::substep(&mut self.state, d, u, u, j > 0);
+            }
+            Emt::finish(&mut self.state, d);
         }
-        self.finish(&d);
-        self.outputs_into(&d, u, out);
-        self.disc = Some(d);
+        self.outputs_into(self.disc.as_ref().expect("prepared"), u, out);
         Ok(())
     }
 

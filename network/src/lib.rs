@@ -2,7 +2,8 @@
 //! that share one description ([`Circuit`]):
 //!
 //! * [`phasor`]: the quasi-static AC solution (eqs. 3–7) at the present frequency;
-//! * [`emt`]: instantaneous values, integrated with the trapezoidal rule in O(n) per step.
+//! * [`emt`]: instantaneous values, integrated with the trapezoidal rule in O(n) per substep
+//!   (a short string: one dense product per step, see [`emt`]).
 //!
 //! Each DG is an averaged inverter (a voltage source following its reference, no inner
 //! voltage loop) behind its output filter: `L_f` and `R_f` in series, then the capacitor
