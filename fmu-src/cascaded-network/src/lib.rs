@@ -20,7 +20,7 @@ use fmu_src::state_io::{Reader, Writer};
 use fmu_src::Logger;
 use model_description::builder::{ModelInfo, VarDef, VarType};
 use model_description::FmiModelDescription;
-use network::emt::State as EmtState;
+use network::emt::{Schedule, State as EmtState};
 use network::{Branch, Circuit, Fidelity, Load, NetInputs, NetOutputs, StringModel};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -652,6 +652,17 @@ impl Fmi2Model for CascadedNetworkFmu {
                     w.f64s(&s.i_f_a);
                     w.f64s(&s.v_c_v);
                     w.f64(s.i_s_a);
+                    // Where the composite step map stands (network::emt): a restored network
+                    // then chooses its method as this one would, so it continues bit for bit.
+                    match e.schedule() {
+                        Some(sc) => {
+                            w.bool(true);
+                            w.f64s(&[sc.h_s, sc.load.r_ohm, sc.load.l_h]);
+                            w.u64(sc.substeps);
+                            w.u64(sc.seen);
+                        }
+                        None => w.bool(false),
+                    }
                 }
                 None => w.bool(false),
             }
@@ -735,14 +746,42 @@ impl Fmi2Model for CascadedNetworkFmu {
                 let i_f_a = r.f64s()?;
                 let v_c_v = r.f64s()?;
                 let i_s_a = r.f64()?;
-                m.emt_mut()
-                    .ok_or("EMT state for a phasor network")?
-                    .set_state(EmtState {
-                        i_f_a,
-                        v_c_v,
-                        i_s_a,
+                let schedule = if r.bool()? {
+                    let g = r.f64s()?;
+                    let (substeps, seen) = (r.u64()?, r.u64()?);
+                    // A schedule only counts while its key matches the steps taken, so any
+                    // well-formed one is harmless; malformed numbers are refused.
+                    let ok = g.len() == 3
+                        && g[0].is_finite()
+                        && g[0] > 0.0
+                        && !g[1].is_nan()
+                        && g[1] >= 0.0
+                        && g[2].is_finite()
+                        && g[2] >= 0.0
+                        && substeps >= 1;
+                    if !ok {
+                        return Err("the EMT step schedule is malformed".into());
+                    }
+                    Some(Schedule {
+                        h_s: g[0],
+                        substeps,
+                        load: Load {
+                            r_ohm: g[1],
+                            l_h: g[2],
+                        },
+                        seen,
                     })
-                    .map_err(|e| e.to_string())?;
+                } else {
+                    None
+                };
+                let emt = m.emt_mut().ok_or("EMT state for a phasor network")?;
+                emt.set_state(EmtState {
+                    i_f_a,
+                    v_c_v,
+                    i_s_a,
+                })
+                .map_err(|e| e.to_string())?;
+                emt.set_schedule(schedule);
             }
             let mv = r.f64s()?;
             if mv.len() != 4 * (n + 2) || !mv.iter().all(|x| x.is_finite()) {
@@ -794,6 +833,68 @@ mod tests {
 
     // Found by the misuse suite (tests/misuse): huge but finite inputs and parameters gave NaN or
     // infinite outputs with fmi2OK — a silently wrong number.
+    #[test]
+    fn a_serialized_emt_state_continues_bit_for_bit() {
+        // Long enough at one load for the composite step map to be built and used (then its
+        // schedule is part of the state), then a load change and a restore in between.
+        let log = Logger::silent("test");
+        let (mut a, dir) = model("serialize-emt");
+        a.set_integer(vr::FIDELITY, 2, &log).unwrap();
+        a.exit_initialization_mode(&log).unwrap();
+        let dt = 1.0 / 12_800.0;
+        let mut t = 0.0;
+        let drive = |m: &mut CascadedNetworkFmu, t: f64| {
+            for k in 1..=m.n {
+                let v = 40.0 * (std::f64::consts::TAU * 50.0 * t + k as f64).sin();
+                m.set_real(vr::dg(k, vr::V_REF_INST), v, &log).unwrap();
+            }
+        };
+        let step = |m: &mut CascadedNetworkFmu, t: &mut f64| {
+            drive(m, *t);
+            assert!(matches!(m.do_step(*t, dt, &log), StepOutcome::Completed));
+            *t += dt;
+        };
+        for _ in 0..100 {
+            step(&mut a, &mut t);
+        }
+        let emt = a.model.as_ref().unwrap().emt().unwrap();
+        assert!(
+            emt.used_composite(),
+            "the map is in use after 100 steps at one load"
+        );
+        let mut bytes = Vec::new();
+        a.serialize_state(&mut bytes);
+        let (mut b, dir_b) = model("serialize-emt-b");
+        b.deserialize_state(&bytes).unwrap();
+        let t0 = t;
+        let mut tb = t0;
+        for j in 0..60 {
+            if j == 30 {
+                a.set_real(vr::R_LOAD, 9.0, &log).unwrap();
+                b.set_real(vr::R_LOAD, 9.0, &log).unwrap();
+            }
+            step(&mut a, &mut t);
+            step(&mut b, &mut tb);
+            for v in [
+                vr::I_INST,
+                vr::V_PCC_INST,
+                vr::dg(1, vr::P),
+                vr::dg(3, vr::V_OUT),
+            ] {
+                let (x, y) = (a.get_real(v, &log).unwrap(), b.get_real(v, &log).unwrap());
+                assert_eq!(x.to_bits(), y.to_bits(), "step {j}, vr {v}: {x} vs {y}");
+            }
+        }
+        // A malformed schedule is refused.
+        let mut bad = bytes.clone();
+        // From the end: the meters (length + 4·(n+2) values), seen, substeps, then h_s, R, L.
+        let at = bytes.len() - (8 + 32 * (a.n + 2)) - 16 - 24;
+        bad[at..at + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
+        assert!(b.deserialize_state(&bad).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+        std::fs::remove_dir_all(&dir_b).unwrap();
+    }
+
     #[test]
     fn a_non_finite_solution_is_refused_not_returned() {
         let log = Logger::silent("test");
