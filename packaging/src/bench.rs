@@ -10,6 +10,7 @@
 
 use controller::{Curves, DgLaw, FrontEndState, Measurement};
 use importer::master::Value as MValue;
+use network::emt::StepMethod;
 use network::{Branch, Circuit, Fidelity, Load, NetInputs, StringModel};
 use serde_json::{json, Value};
 use sim::{Loop, Plant, Scenario, SchemeKind};
@@ -144,8 +145,17 @@ pub fn string_model(n: usize, fidelity: Fidelity) -> Result<(StringModel, Load),
     Ok((m, load))
 }
 
-fn network_ns_per_step(n: usize, fidelity: Fidelity, steps: usize) -> Result<f64, String> {
+/// ns per `StringModel::step`; `method`: how EMT advances a held step (default `Auto`).
+fn network_ns_per_step(
+    n: usize,
+    fidelity: Fidelity,
+    method: Option<StepMethod>,
+    steps: usize,
+) -> Result<f64, String> {
     let (mut m, load) = string_model(n, fidelity)?;
+    if let (Some(method), Some(emt)) = (method, m.emt_mut()) {
+        emt.set_method(method);
+    }
     let w = std::f64::consts::TAU * 50.0;
     let v = vec![110.0 / n as f64; n];
     let th = vec![0.0; n];
@@ -175,7 +185,14 @@ pub const STRING_LENGTHS: [usize; 4] = [3, 10, 100, 1000];
 fn network_section(quick: bool) -> Result<Value, String> {
     let reps = if quick { 1 } else { 5 };
     let mut out = Vec::new();
-    for fid in [Fidelity::Phasor, Fidelity::Emt] {
+    // EMT twice: as users get it (the composite map of the substeps where cheaper, for small
+    // strings), and by the substeps alone (the O(n) method, what long strings use).
+    let cases = [
+        (Fidelity::Phasor, None, "phasor"),
+        (Fidelity::Emt, None, "emt"),
+        (Fidelity::Emt, Some(StepMethod::Substeps), "emt_substeps"),
+    ];
+    for (fid, method, label) in cases {
         let mut per_n = serde_json::Map::new();
         let mut per_dg = serde_json::Map::new();
         let mut t = [0.0; 4];
@@ -183,12 +200,12 @@ fn network_section(quick: bool) -> Result<Value, String> {
             // About the same work per measurement for every n.
             let budget = if quick { 100_000 } else { 4_000_000 };
             let steps = (budget / (n * if fid == Fidelity::Emt { 16 } else { 1 })).max(20);
-            t[j] = best_of(reps, || network_ns_per_step(n, fid, steps))?;
+            t[j] = best_of(reps, || network_ns_per_step(n, fid, method, steps))?;
             per_n.insert(n.to_string(), json!(t[j]));
             per_dg.insert(n.to_string(), json!(t[j] / n as f64));
         }
         out.push(json!({
-            "fidelity": fid.name(),
+            "fidelity": label,
             "ns_per_step": per_n,
             "ns_per_step_per_dg": per_dg,
             "ratio_1000_over_10": t[3] / t[1],
@@ -196,7 +213,7 @@ fn network_section(quick: bool) -> Result<Value, String> {
     }
     Ok(json!({
         "strings": out,
-        "notes": "StringModel::step of 1/12800 s; EMT integrates in substeps of at most 5 µs (16 per step) and meters P, Q, I with SOGIs; Table 1's filters, lines cycling 1.5/1.6/1.2 mH",
+        "notes": "StringModel::step of 1/12800 s; EMT integrates in substeps of at most 5 µs (16 per step) and meters P, Q, I with SOGIs; emt: network::emt's default method (the composite map of the 16 substeps where its cost model says it is cheaper, built once the load has been constant for 2(p+n) steps, included in the timing), emt_substeps: the substeps alone; Table 1's filters, lines cycling 1.5/1.6/1.2 mH",
     }))
 }
 
@@ -684,7 +701,10 @@ fn targets(v: &Value) -> Vec<Value> {
     if let Some(strings) = v.pointer("/network/strings").and_then(Value::as_array) {
         for s in strings {
             let x = s["ratio_1000_over_10"].as_f64();
-            let name = s["fidelity"].as_str().unwrap_or("?");
+            let name = match s["fidelity"].as_str().unwrap_or("?") {
+                "emt_substeps" => "emt, by the substep method alone",
+                other => other,
+            };
             t.push(target(
                 &format!("network step t(1000)/t(10), {name}"),
                 "<= 110",
@@ -789,9 +809,13 @@ pub fn scaling_plot(path: &Path, network: &Value) -> Result<(), String> {
         .y_label_formatter(&|y| format!("{y:.0}"))
         .draw()
         .map_err(|e| err(&e))?;
-    let colours = [RGBColor(31, 119, 180), RGBColor(214, 39, 40)];
+    let colours = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+    ];
     for (k, (name, pts)) in series.iter().enumerate() {
-        let c = colours[k % 2];
+        let c = colours[k % colours.len()];
         chart
             .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
             .map_err(|e| err(&e))?

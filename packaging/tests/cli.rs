@@ -261,7 +261,8 @@ fn bench_smoke_run_reports_every_figure() {
         assert!(positive(&v["controller"]["ns_per_step"][p]), "{p}: {v}");
     }
     let nets = v["network"]["strings"].as_array().unwrap();
-    assert_eq!(nets.len(), 2);
+    let labels: Vec<&str> = nets.iter().filter_map(|s| s["fidelity"].as_str()).collect();
+    assert_eq!(labels, ["phasor", "emt", "emt_substeps"]);
     for net in nets {
         for n in ["3", "10", "100", "1000"] {
             assert!(positive(&net["ns_per_step"][n]), "{net}");
