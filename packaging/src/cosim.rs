@@ -51,7 +51,8 @@ pub fn system(
     sys.set_start("network.h_max", plant.emt_h_max_s)
         .map_err(|x| e(&x))?;
     let names: Vec<String> = (1..=n).map(|k| format!("DG{k}")).collect();
-    for (from, to) in cascaded_network::connections(&names, "network") {
+    // Only what this fidelity uses crosses between the FMUs at each step.
+    for (from, to) in cascaded_network::connections_for(&names, "network", fid_code) {
         sys.connect(&from, &to).map_err(|x| e(&x))?;
     }
     // The load over each step: the scenario at the step's middle.

@@ -258,23 +258,66 @@ pub fn variables(d: &NetworkDefaults) -> Vec<VarDef> {
 }
 
 /// How `n` DgController instances (`controllers`, in string order) connect to a network
-/// instance: `(from, to)` pairs of `instance.variable`, for both fidelities.
+/// instance: `(from, to)` pairs of `instance.variable`, for both fidelities (wired once, the
+/// fidelity can then be switched by the `fidelity` parameters alone).
 pub fn connections(controllers: &[String], network: &str) -> Vec<(String, String)> {
-    let mut c = Vec::with_capacity(9 * controllers.len());
+    wiring(
+        controllers,
+        network,
+        &["V_ref", "theta", "omega", "v_ref"],
+        &BACK_ALL,
+    )
+}
+
+/// The connections that a fidelity uses (code 1 phasor, 2 EMT; any other code gives all
+/// of [`connections`]): phasor sends `V_ref`, `theta`, `omega` and returns `I`, `P_k`, `Q_k`;
+/// EMT sends `v_ref` and `omega` (the meters' tuning) and returns `v_k`, `i`. The others
+/// are read by neither side in that fidelity; a master that transfers only these moves 12
+/// (EMT) or 18 (phasor) values per step for 3 DGs instead of 27.
+pub fn connections_for(
+    controllers: &[String],
+    network: &str,
+    fidelity: i32,
+) -> Vec<(String, String)> {
+    match fidelity {
+        1 => wiring(
+            controllers,
+            network,
+            &["V_ref", "theta", "omega"],
+            &BACK_ALL[..3],
+        ),
+        2 => wiring(controllers, network, &["omega", "v_ref"], &BACK_ALL[3..]),
+        _ => connections(controllers, network),
+    }
+}
+
+/// Network outputs and the controller inputs they feed (`{k}`: the DG's position): the
+/// phasor ones first, then the EMT ones.
+const BACK_ALL: [(&str, &str); 5] = [
+    ("I", "I"),
+    ("P_{k}", "P"),
+    ("Q_{k}", "Q"),
+    ("v_{k}", "v"),
+    ("i", "i"),
+];
+
+fn wiring(
+    controllers: &[String],
+    network: &str,
+    forward: &[&str],
+    back: &[(&str, &str)],
+) -> Vec<(String, String)> {
+    let mut c = Vec::with_capacity((forward.len() + back.len()) * controllers.len());
     for (i, dg) in controllers.iter().enumerate() {
-        let k = i + 1;
-        for a in ["V_ref", "theta", "omega", "v_ref"] {
+        let k = (i + 1).to_string();
+        for a in forward {
             c.push((format!("{dg}.{a}"), format!("{network}.{a}_{k}")));
         }
-        let back = [
-            ("I".to_string(), "I"),
-            (format!("P_{k}"), "P"),
-            (format!("Q_{k}"), "Q"),
-            (format!("v_{k}"), "v"),
-            ("i".to_string(), "i"),
-        ];
         for (a, b) in back {
-            c.push((format!("{network}.{a}"), format!("{dg}.{b}")));
+            c.push((
+                format!("{network}.{}", a.replace("{k}", &k)),
+                format!("{dg}.{b}"),
+            ));
         }
     }
     c
@@ -294,6 +337,24 @@ fn read_defaults(resource_dir: Option<&Path>) -> Result<NetworkDefaults, String>
     let dir = resource_dir.ok_or("no fmuResourceLocation given: resources/ is needed")?;
     let text = fmu_common::read_resource(dir, NETWORK_FILE)?;
     NetworkDefaults::from_json(&text).map_err(|e| format!("resources/{NETWORK_FILE}: {e}"))
+}
+
+/// The network's inputs from the FMU's input fields (a free function, so that the fields can
+/// be borrowed while the model, another field, is stepped in place).
+fn net_inputs<'a>(
+    v_rms: &'a [f64],
+    theta_rad: &'a [f64],
+    omega_rad_s: &'a [f64],
+    v_inst: &'a [f64],
+    load: Load,
+) -> NetInputs<'a> {
+    NetInputs {
+        v_rms,
+        theta_rad,
+        omega_rad_s,
+        v_inst,
+        load,
+    }
 }
 
 /// The network FMU.
@@ -355,15 +416,19 @@ impl CascadedNetworkFmu {
     }
 
     fn inputs(&self) -> NetInputs<'_> {
-        NetInputs {
-            v_rms: &self.v_rms,
-            theta_rad: &self.theta,
-            omega_rad_s: &self.omega,
-            v_inst: &self.v_inst,
-            load: Load {
-                r_ohm: self.r_load,
-                l_h: self.l_load,
-            },
+        net_inputs(
+            &self.v_rms,
+            &self.theta,
+            &self.omega,
+            &self.v_inst,
+            self.load(),
+        )
+    }
+
+    fn load(&self) -> Load {
+        Load {
+            r_ohm: self.r_load,
+            l_h: self.l_load,
         }
     }
 
@@ -551,22 +616,24 @@ impl Fmi2Model for CascadedNetworkFmu {
     }
 
     fn do_step(&mut self, _t: f64, h: f64, _log: &Logger) -> StepOutcome {
-        let Some(mut m) = self.model.take() else {
+        let load = self.load();
+        // The model is stepped in place (it is large: moving it out and back cost two copies
+        // per step); the inputs borrow the other fields.
+        let Some(m) = self.model.as_mut() else {
             return StepOutcome::Error("the network was not initialised".into());
         };
+        let inputs = net_inputs(&self.v_rms, &self.theta, &self.omega, &self.v_inst, load);
         // `clone_from` reuses the output vectors: a step allocates nothing. A solution that
         // is not finite is not taken over: the outputs keep their values before the step.
-        let r = m
-            .step(h, &self.inputs())
-            .map(|o| match o.first_non_finite() {
-                Some(bad) => Some(bad),
-                None => {
-                    self.out.clone_from(o);
-                    None
-                }
-            });
+        let out = &mut self.out;
+        let r = m.step(h, &inputs).map(|o| match o.first_non_finite() {
+            Some(bad) => Some(bad),
+            None => {
+                out.clone_from(o);
+                None
+            }
+        });
         let nominal = m.used_nominal_omega();
-        self.model = Some(m);
         match r {
             Ok(Some(bad)) => StepOutcome::Error(format!(
                 "the network's solution is not finite ({bad}): an input or parameter is outside any physical range; the outputs keep their values before the step"
@@ -582,7 +649,6 @@ impl Fmi2Model for CascadedNetworkFmu {
                 if !nominal {
                     self.warned_omega = false;
                 }
-                let load = self.inputs().load;
                 let fault = if load.is_open() {
                     Some(LoadFault::Open)
                 } else if load.is_short() {
@@ -833,6 +899,36 @@ mod tests {
 
     // Found by the misuse suite (tests/misuse): huge but finite inputs and parameters gave NaN or
     // infinite outputs with fmi2OK — a silently wrong number.
+    #[test]
+    fn each_fidelity_uses_a_part_of_the_wiring_and_together_all_of_it() {
+        let dgs: Vec<String> = (1..=3).map(|k| format!("DG{k}")).collect();
+        let all = connections(&dgs, "net");
+        assert_eq!(all.len(), 27);
+        assert!(all.contains(&("net.P_2".into(), "DG2.P".into())));
+        assert!(all.contains(&("DG3.v_ref".into(), "net.v_ref_3".into())));
+        let phasor = connections_for(&dgs, "net", 1);
+        let emt = connections_for(&dgs, "net", 2);
+        assert_eq!((phasor.len(), emt.len()), (18, 12));
+        assert!(emt.contains(&("DG1.omega".into(), "net.omega_1".into())));
+        assert!(emt.contains(&("net.v_1".into(), "DG1.v".into())));
+        assert!(!emt
+            .iter()
+            .any(|(_, to)| to.ends_with(".P") || to.contains("theta")));
+        assert!(!phasor
+            .iter()
+            .any(|(f, to)| f.contains("v_ref") || to.ends_with(".v")));
+        for c in phasor.iter().chain(&emt) {
+            assert!(all.contains(c), "{c:?}");
+        }
+        for c in &all {
+            assert!(
+                phasor.contains(c) || emt.contains(c),
+                "{c:?} is used by no fidelity"
+            );
+        }
+        assert_eq!(connections_for(&dgs, "net", 0), all);
+    }
+
     #[test]
     fn a_serialized_emt_state_continues_bit_for_bit() {
         // Long enough at one load for the composite step map to be built and used (then its
