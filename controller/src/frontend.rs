@@ -26,16 +26,37 @@ pub struct FrontEndState<R> {
     pub i_beta: R,
 }
 
-/// One trapezoidal SOGI step for input `u` held over the step; `c = tan(ω dt / 2)`.
-#[inline]
-fn sogi<R: Real>(alpha: &mut R, beta: &mut R, u: R, c: R, k: R) {
-    let ck = c * k;
-    let det = R::ONE + ck + c * c;
-    let two = R::ONE + R::ONE;
-    let r1 = *alpha * (R::ONE - ck) - c * *beta + two * ck * u;
-    let r2 = c * *alpha + *beta;
-    *alpha = (r1 - c * r2) / det;
-    *beta = (c * r1 + (R::ONE + ck) * r2) / det;
+/// The constants of one trapezoidal SOGI step, shared by the voltage and the current SOGI
+/// (same tuning): `c = tan(ω dt / 2)`, `ck = c·k` and `1/det` with `det = 1 + ck + c²` (one
+/// division per sample instead of four).
+#[derive(Clone, Copy)]
+struct SogiStep<R> {
+    c: R,
+    ck: R,
+    inv_det: R,
+}
+
+impl<R: Real> SogiStep<R> {
+    #[inline]
+    fn new(c: R, k: R) -> Self {
+        let ck = c * k;
+        SogiStep {
+            c,
+            ck,
+            inv_det: R::ONE / (R::ONE + ck + c * c),
+        }
+    }
+
+    /// One step for input `u` held over the step.
+    #[inline]
+    fn advance(self, alpha: &mut R, beta: &mut R, u: R) {
+        let SogiStep { c, ck, inv_det } = self;
+        let two = R::ONE + R::ONE;
+        let r1 = *alpha * (R::ONE - ck) - c * *beta + two * ck * u;
+        let r2 = c * *alpha + *beta;
+        *alpha = (r1 - c * r2) * inv_det;
+        *beta = (c * r1 + (R::ONE + ck) * r2) * inv_det;
+    }
 }
 
 /// `tan(x)` for the small `x = ω dt / 2` of a sampled controller (|x| < 0.3: error < 1e-7
@@ -65,8 +86,9 @@ impl<R: Real> FrontEndState<R> {
             }
         };
         let (v, i) = (clean(v), clean(i));
-        sogi(&mut self.v_alpha, &mut self.v_beta, v, c, k);
-        sogi(&mut self.i_alpha, &mut self.i_beta, i, c, k);
+        let step = SogiStep::new(c, k);
+        step.advance(&mut self.v_alpha, &mut self.v_beta, v);
+        step.advance(&mut self.i_alpha, &mut self.i_beta, i);
         if !(self.v_alpha.is_finite()
             && self.v_beta.is_finite()
             && self.i_alpha.is_finite()

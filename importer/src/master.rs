@@ -52,7 +52,11 @@
 //!
 //! Values are transferred unchanged (an `f64` bit for bit, an `i32`, a `bool` as
 //! `fmi2True`/`fmi2False`). Several connections between the same pair of instances are read
-//! with one `fmi2Get*` call per type, in the order they were connected; the inputs of one
+//! with one `fmi2Get*` call per type, in the order they were connected. The Real outputs of a
+//! source that feed any instance are read together, with one `fmi2GetReal`, and reused for
+//! its other destinations as long as the source has not been set or stepped since (within
+//! one step or the initial propagation): a source feeding several instances is read once,
+//! with the same values as reading it for each. The inputs of one
 //! instance are set with one `fmi2Set*` call per type. (Setting an input does not change
 //! another instance's outputs, so reading all sources before setting gives the same values
 //! as reading and setting source by source.)
@@ -303,6 +307,19 @@ struct Transfer {
     src_vrs: Vec<u32>,
     dst_vrs: Vec<u32>,
     buf: Buf,
+    /// Real transfers: where each of `src_vrs` sits in the source's [`ReadCache`].
+    at: Vec<usize>,
+}
+
+/// The Real outputs of one instance that feed any connection, read with one `fmi2GetReal`
+/// and reused by every transfer from it until the instance changes: the master invalidates it
+/// at every `fmi2Set*` and `fmi2DoStep` on the instance, and at the start of each step and of
+/// the initial propagation (so nothing done between steps can make it stale).
+#[derive(Default)]
+struct ReadCache {
+    vrs: Vec<u32>,
+    values: Vec<f64>,
+    fresh: std::cell::Cell<bool>,
 }
 
 /// Everything set on one instance before its `fmi2DoStep`, one buffer per type: the values of
@@ -357,6 +374,7 @@ pub struct System {
     steps: u64,
     transfers: Vec<Transfer>,
     transfers_into: Vec<Range<usize>>,
+    read_cache: Vec<ReadCache>,
     inputs_of: Vec<Vec<usize>>,
     batches: Vec<InputBatch>,
     rec_groups: Vec<RecGroup>,
@@ -397,6 +415,7 @@ impl System {
             steps: 0,
             transfers: Vec::new(),
             transfers_into: Vec::new(),
+            read_cache: Vec::new(),
             inputs_of: Vec::new(),
             batches: Vec::new(),
             rec_groups: Vec::new(),
@@ -692,6 +711,7 @@ impl System {
                         src_vrs: vec![c.from.vr],
                         dst_vrs: vec![c.to.vr],
                         buf: Buf::new(c.from.kind, 0),
+                        at: Vec::new(),
                     }),
                 }
             }
@@ -704,6 +724,26 @@ impl System {
                 t.buf = Buf::new(kind, t.src_vrs.len());
             }
             self.transfers_into.push(start..self.transfers.len());
+        }
+        self.read_cache = (0..n).map(|_| ReadCache::default()).collect();
+        for t in &mut self.transfers {
+            if let Buf::Real(_) = t.buf {
+                let cache = &mut self.read_cache[t.src];
+                t.at = t
+                    .src_vrs
+                    .iter()
+                    .map(|vr| match cache.vrs.iter().position(|v| v == vr) {
+                        Some(p) => p,
+                        None => {
+                            cache.vrs.push(*vr);
+                            cache.vrs.len() - 1
+                        }
+                    })
+                    .collect();
+            }
+        }
+        for c in &mut self.read_cache {
+            c.values = vec![0.0; c.vrs.len()];
         }
         self.inputs_of = vec![Vec::new(); n];
         for (i, f) in self.inputs.iter().enumerate() {
@@ -763,7 +803,15 @@ impl System {
         };
     }
 
+    /// The outputs of `node` may change (an input set, a step): its cached reads are stale.
+    fn touched(&self, node: usize) {
+        if let Some(c) = self.read_cache.get(node) {
+            c.fresh.set(false);
+        }
+    }
+
     fn set_value(&self, port: Port, value: &Value, path: &str) -> Result<()> {
+        self.touched(port.node);
         let inst = &self.nodes[port.node].instance;
         let vr = [port.vr];
         let r = match (value, port.kind) {
@@ -782,11 +830,31 @@ impl System {
             .map_err(|e| self.fmi(port.node, &format!("setting \"{path}\""), e))
     }
 
+    /// Every cached read is stale (at the start of a step or of the initial propagation).
+    fn forget_reads(&self) {
+        for c in &self.read_cache {
+            c.fresh.set(false);
+        }
+    }
+
     fn read_transfer(&mut self, i: usize) -> Result<()> {
         let t = &mut self.transfers[i];
         let inst = &self.nodes[t.src].instance;
         let r = match &mut t.buf {
-            Buf::Real(b) => inst.get_real_into(&t.src_vrs, b),
+            Buf::Real(b) => {
+                let cache = &mut self.read_cache[t.src];
+                let r = if cache.fresh.get() {
+                    Ok(crate::Status::Ok)
+                } else {
+                    let r = inst.get_real_into(&cache.vrs, &mut cache.values);
+                    cache.fresh.set(r.is_ok());
+                    r
+                };
+                for (slot, &p) in b.iter_mut().zip(&t.at) {
+                    *slot = cache.values[p];
+                }
+                r
+            }
             Buf::Integer(b) => inst.get_integer_into(&t.src_vrs, b),
             Buf::Boolean(b) => inst.get_boolean(&t.src_vrs).map(|v| {
                 b.copy_from_slice(&v);
@@ -800,6 +868,7 @@ impl System {
 
     fn write_transfer(&self, i: usize) -> Result<()> {
         let t = &self.transfers[i];
+        self.touched(t.dst);
         let inst = &self.nodes[t.dst].instance;
         let r = match &t.buf {
             Buf::Real(b) => inst.set_real(&t.dst_vrs, b),
@@ -824,17 +893,18 @@ impl System {
     /// evaluated at `t`, connected inputs from the transfer buffers (read just before by the
     /// caller), one `fmi2Set*` call per type.
     fn set_batched(&mut self, node: usize, t: f64, read_now: bool) -> Result<()> {
-        let mut b = std::mem::take(&mut self.batches[node]);
-        let r = self.fill_batch(&mut b, t, read_now);
-        let r = r.and_then(|()| self.write_batch(node, &b));
-        self.batches[node] = b;
-        r
+        self.fill_batch(node, t, read_now)?;
+        self.write_batch(node, &self.batches[node])
     }
 
-    fn fill_batch(&mut self, b: &mut InputBatch, t: f64, read_now: bool) -> Result<()> {
-        for &(i, slot) in &b.fn_slots {
+    /// Fills `node`'s batch in place (indexing it, not moving it out and back: it is a dozen
+    /// vectors, and this runs for every instance at every step).
+    fn fill_batch(&mut self, node: usize, t: f64, read_now: bool) -> Result<()> {
+        for j in 0..self.batches[node].fn_slots.len() {
+            let (i, slot) = self.batches[node].fn_slots[j];
             let value = (self.inputs[i].f)(t);
             let input = &self.inputs[i];
+            let b = &mut self.batches[node];
             match (slot, &value, input.to.kind) {
                 (Some(s), Value::Real(x), Kind::Real) => b.real[s] = *x,
                 (Some(s), Value::Integer(x), Kind::Integer) => b.int[s] = *x,
@@ -843,10 +913,12 @@ impl System {
                 _ => self.set_value(input.to, &value, &input.path)?,
             }
         }
-        for &(i, s) in &b.transfer_slots {
+        for j in 0..self.batches[node].transfer_slots.len() {
+            let (i, s) = self.batches[node].transfer_slots[j];
             if read_now {
                 self.read_transfer(i)?;
             }
+            let b = &mut self.batches[node];
             match &self.transfers[i].buf {
                 Buf::Real(v) => b.real[s..s + v.len()].copy_from_slice(v),
                 Buf::Integer(v) => b.int[s..s + v.len()].copy_from_slice(v),
@@ -857,6 +929,7 @@ impl System {
     }
 
     fn write_batch(&self, node: usize, b: &InputBatch) -> Result<()> {
+        self.touched(node);
         let inst = &self.nodes[node].instance;
         let e = |e| self.fmi(node, "setting inputs", e);
         if !b.real_vrs.is_empty() {
@@ -933,6 +1006,7 @@ impl System {
         for k in 0..self.nodes.len() {
             self.apply_inputs(k, start_time)?;
         }
+        self.forget_reads();
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for k in 0..self.nodes.len() {
@@ -987,6 +1061,7 @@ impl System {
     fn step_inner(&mut self, h: f64) -> Result<()> {
         let t = self.time;
         let n = self.nodes.len();
+        self.forget_reads();
         if self.algorithm == Algorithm::Jacobi {
             for i in 0..self.transfers.len() {
                 self.read_transfer(i)?;
@@ -1005,6 +1080,7 @@ impl System {
             } else {
                 self.set_batched(k, t, gauss_seidel)?;
             }
+            self.touched(k);
             self.nodes[k]
                 .instance
                 .do_step(t, h, true)

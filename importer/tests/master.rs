@@ -353,3 +353,58 @@ fn system_runs_in_another_thread() {
     });
     assert_eq!(handle.join().unwrap(), 11);
 }
+
+/// One source read by two instances, once before and once after it is set and stepped:
+/// order b, a, c with a.y → b.u, a.x → c.u, c.y → a.u (a has direct feedthrough, y = x + u).
+/// The master reads a's Real outputs (y and x) together and reuses them only while a is
+/// unchanged: c must see a.x after a's step (Gauss–Seidel), b and c both a at t (Jacobi).
+#[test]
+fn a_source_read_for_several_instances_is_read_anew_after_it_changes() {
+    let t = dahlquist_fmu();
+    for algorithm in [Algorithm::GaussSeidel, Algorithm::Jacobi] {
+        let fmu = Fmu::open(&t.path).unwrap();
+        let mut sys = System::new().with_algorithm(algorithm);
+        for name in ["b", "a", "c"] {
+            sys.add(name, fmu.instantiate(name, false, false).unwrap())
+                .unwrap();
+        }
+        for (p, v) in [
+            ("a.k", 1.0),
+            ("a.x0", 1.0),
+            ("b.k", 2.0),
+            ("b.x0", 0.5),
+            ("c.k", 0.5),
+            ("c.x0", -1.0),
+        ] {
+            sys.set_start(p, v).unwrap();
+        }
+        sys.connect("a.y", "b.u").unwrap();
+        sys.connect("a.x", "c.u").unwrap();
+        sys.connect("c.y", "a.u").unwrap();
+        for p in ["a.u", "b.u", "c.u", "c.x"] {
+            sys.record(p).unwrap();
+        }
+        sys.simulate(0.0, 2.0 * H, H).unwrap();
+        let gs = algorithm == Algorithm::GaussSeidel;
+        // Initialisation, in order b, a, c (Jacobi: everything read before anything is set).
+        let a_u0 = -1.0; // c.y = c.x0 + c.u(start 0)
+        let b_u0 = 1.0; // a.y = a.x0 + a.u (its start value 0: a is set after b)
+        let c_u0 = 1.0; // a.x0
+                        // Step 1 from t = 0.
+        let b_u1 = 1.0 + a_u0; // a.y(0) = a.x0 + a.u0
+        let a_u1 = -1.0 + c_u0; // c.y(0)
+        let a_x1 = euler(1.0, 1.0, a_u1);
+        let c_u1 = if gs { a_x1 } else { 1.0 }; // a.x after a's step, or at t
+        let c_x1 = euler(-1.0, 0.5, c_u1);
+        // Step 2 from t = h.
+        let b_u2 = a_x1 + a_u1; // a.y(h)
+        let a_u2 = c_x1 + c_u1; // c.y(h)
+        let a_x2 = euler(a_x1, 1.0, a_u2);
+        let c_u2 = if gs { a_x2 } else { a_x1 };
+        let c_x2 = euler(c_x1, 0.5, c_u2);
+        assert_eq!(column(&sys, "b.u"), vec![b_u0, b_u1, b_u2], "{algorithm:?}");
+        assert_eq!(column(&sys, "a.u"), vec![a_u0, a_u1, a_u2], "{algorithm:?}");
+        assert_eq!(column(&sys, "c.u"), vec![c_u0, c_u1, c_u2], "{algorithm:?}");
+        assert_eq!(column(&sys, "c.x"), vec![-1.0, c_x1, c_x2], "{algorithm:?}");
+    }
+}
