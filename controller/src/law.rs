@@ -587,7 +587,9 @@ impl<R: Real> DgLaw<R> {
     ) -> Output<R> {
         // Only the frequency of the present output is needed (not its sin/cos).
         let (gain, _) = self.gain(st.phi);
-        let omega = R::TWO_PI * self.frequency(st, gain, None).0;
+        let p = &self.params;
+        let f = self.raw_frequency(st, gain, None);
+        let omega = R::TWO_PI * f.clamp_to(p.f_min_hz, p.f_max_hz);
         let m = fe.measure(v, i, omega, self.dt_s);
         self.step(curves, st, &m)
     }
@@ -605,24 +607,17 @@ impl<R: Real> DgLaw<R> {
         self.output_with(st, gain, phi_flag, Some(bias_hz), false)
     }
 
-    /// The output frequency of a state, Hz, clamped to `[f_min, f_max]`, and the flag of the
-    /// clamp that acted (if any); `gain = gain(st.phi)`.
+    /// The output frequency of a state before its clamp to `[f_min, f_max]`, Hz;
+    /// `gain = gain(st.phi)`.
     #[inline(always)]
-    fn frequency(&self, st: &DgState<R>, gain: R, bias_hz: Option<R>) -> (R, u32) {
+    fn raw_frequency(&self, st: &DgState<R>, gain: R, bias_hz: Option<R>) -> R {
         let p = &self.params;
         // Zero without the phase-rate term (psi_err_rad is finite: checked in `step`).
-        let mut f_raw = p.f_min_hz + gain * st.p_f_w + self.psi_gain_hz_per_rad * st.psi_err_rad;
-        if let Some(b) = bias_hz {
-            f_raw += b;
+        let f_raw = p.f_min_hz + gain * st.p_f_w + self.psi_gain_hz_per_rad * st.psi_err_rad;
+        match bias_hz {
+            Some(b) => f_raw + b,
+            None => f_raw,
         }
-        let flags = if f_raw > p.f_max_hz {
-            Flags::FREQ_HIGH
-        } else if f_raw < p.f_min_hz {
-            Flags::FREQ_LOW
-        } else {
-            0
-        };
-        (f_raw.clamp_to(p.f_min_hz, p.f_max_hz), flags)
     }
 
     /// [`output`](Self::output) with `gain(st.phi)` already known; `reduced`: the phase is
@@ -637,8 +632,14 @@ impl<R: Real> DgLaw<R> {
         reduced: bool,
     ) -> Output<R> {
         let p = &self.params;
-        let (f, freq_flags) = self.frequency(st, gain, bias_hz);
-        let flags = st.flags | phi_flag | freq_flags;
+        let f_raw = self.raw_frequency(st, gain, bias_hz);
+        let mut flags = st.flags | phi_flag;
+        if f_raw > p.f_max_hz {
+            flags |= Flags::FREQ_HIGH;
+        } else if f_raw < p.f_min_hz {
+            flags |= Flags::FREQ_LOW;
+        }
+        let f = f_raw.clamp_to(p.f_min_hz, p.f_max_hz);
         let v = st.phi * p.v_pcc_v;
         let (s, c) = if reduced {
             st.theta_turns.sin_cos_turns_reduced()
