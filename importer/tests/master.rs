@@ -14,6 +14,20 @@ fn euler(x: f64, k: f64, u: f64) -> f64 {
     common::euler_step(x, k, u, H)
 }
 
+/// The parameters of instances a (k = 1, x0 = 1), b (k = 2, x0 = 0.5), c (k = 0.5, x0 = -1).
+fn set_parameters(sys: &mut System) {
+    for (p, v) in [
+        ("a.k", 1.0),
+        ("a.x0", 1.0),
+        ("b.k", 2.0),
+        ("b.x0", 0.5),
+        ("c.k", 0.5),
+        ("c.x0", -1.0),
+    ] {
+        sys.set_start(p, v).unwrap();
+    }
+}
+
 /// Three instances in a loop: a.x → b.u, b.y → c.u, c.y → a.u (y = x + u), where a and b are
 /// instances of one Fmu and c of a second Fmu opened from the same archive.
 /// Parameters: a (k = 1, x0 = 1), b (k = 2, x0 = 0.5), c (k = 0.5, x0 = -1).
@@ -27,16 +41,7 @@ fn ring(t: &TestFmu, algorithm: Algorithm) -> System {
         .unwrap();
     sys.add("c", f2.instantiate("c", false, false).unwrap())
         .unwrap();
-    for (p, v) in [
-        ("a.k", 1.0),
-        ("a.x0", 1.0),
-        ("b.k", 2.0),
-        ("b.x0", 0.5),
-        ("c.k", 0.5),
-        ("c.x0", -1.0),
-    ] {
-        sys.set_start(p, v).unwrap();
-    }
+    set_parameters(&mut sys);
     sys.connect("a.x", "b.u").unwrap();
     sys.connect("b.y", "c.u").unwrap();
     sys.connect("c.y", "a.u").unwrap();
@@ -368,16 +373,7 @@ fn a_source_read_for_several_instances_is_read_anew_after_it_changes() {
             sys.add(name, fmu.instantiate(name, false, false).unwrap())
                 .unwrap();
         }
-        for (p, v) in [
-            ("a.k", 1.0),
-            ("a.x0", 1.0),
-            ("b.k", 2.0),
-            ("b.x0", 0.5),
-            ("c.k", 0.5),
-            ("c.x0", -1.0),
-        ] {
-            sys.set_start(p, v).unwrap();
-        }
+        set_parameters(&mut sys);
         sys.connect("a.y", "b.u").unwrap();
         sys.connect("a.x", "c.u").unwrap();
         sys.connect("c.y", "a.u").unwrap();
