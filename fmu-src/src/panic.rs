@@ -23,7 +23,9 @@ thread_local! {
 
 static HOOK: Once = Once::new();
 
-/// Installs the chaining panic hook (idempotent).
+/// Installs the chaining panic hook (idempotent). Never inlined: its frame names the hook's
+/// one-time allocation for `tests/misuse/valgrind.supp` under LTO too.
+#[inline(never)]
 pub(crate) fn install_hook() {
     if std::thread::panicking() {
         // set_hook would panic; try again on a later call.

@@ -15,6 +15,8 @@ use std::sync::{Mutex, OnceLock};
 /// A `'static` copy of a variable name made at run time (tables whose size depends on the
 /// configuration, e.g. `V_ref_7`). Each distinct name is stored once per process and stays
 /// reachable, so repeated instantiations do not grow memory.
+// Never inlined: its frame names the set's one-time allocations in tests/misuse/valgrind.supp.
+#[inline(never)]
 pub fn intern(name: String) -> &'static str {
     static NAMES: OnceLock<Mutex<HashSet<&'static str>>> = OnceLock::new();
     let mut set = NAMES
@@ -67,6 +69,8 @@ pub fn variable_infos(vars: &[VarDef]) -> Vec<VariableInfo> {
 }
 
 /// The log categories of model `M` as `'static` rows for [`ModelInfo`] (made once per process).
+// Never inlined, as `intern`: its frame names the list's allocation in valgrind.supp.
+#[inline(never)]
 fn log_category_defs<M: Fmi2Model>() -> &'static [LogCategoryDef] {
     // One list per process is enough: every model of ours uses the layer's built-in categories
     // plus its own, and a process holds one model type per binary.
