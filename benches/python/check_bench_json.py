@@ -23,7 +23,7 @@ def main(path):
     for p in ("f32", "f64", "f32_instantaneous", "f64_instantaneous"):
         positive(d["controller"]["ns_per_step"][p], f"controller.{p}")
     strings = d["network"]["strings"]
-    assert [s["fidelity"] for s in strings] == ["phasor", "emt"]
+    assert [s["fidelity"] for s in strings] == ["phasor", "emt", "emt_substeps"]
     for s in strings:
         for n in ("3", "10", "100", "1000"):
             positive(s["ns_per_step"][n], f"network.{s['fidelity']}.{n}")
@@ -35,10 +35,17 @@ def main(path):
     positive(d["fmu"]["ratio_dg_controller_over_dahlquist"], "ratio")
     runs = d["cosim"]["runs"]
     assert {(r["fidelity"], r["dt_s"]) for r in runs} == {
-        ("phasor", 7.8125e-05), ("phasor", 0.001), ("emt", 7.8125e-05)}
+        ("phasor", 7.8125e-05), ("phasor", 0.001), ("phasor", 0.01), ("emt", 7.8125e-05)}
     for r in runs:
         positive(r["fmu"]["real_time_factor"], "cosim fmu")
         positive(r["native"]["real_time_factor"], "cosim native")
+        dev = r["deviation_from_fine"]
+        if r["dt_s"] > 7.8125e-05:
+            assert dev["compared_times"] > 0, r
+            for k in ("max_abs_df_hz", "max_rel_dp"):
+                assert math.isfinite(dev[k]) and dev[k] >= 0, (k, r)
+        else:
+            assert dev is None, r
     py = d["python_reference"]
     if "skipped" not in py:
         assert "error" not in py, py.get("error")
