@@ -464,35 +464,30 @@ fn native_seconds(
     Ok((s, last.expect("at least one repetition")))
 }
 
-/// How far a native run of Case 1 at a coarser communication step `coarse.run.dt_s` is from
-/// the run at the scenario's 1/12800 s, over the whole run: the largest |Δf| (Hz) and
+/// A native run of Case 1, per step: time, each DG's frequency (Hz) and power (W).
+type Samples = Vec<(f64, Vec<f64>, Vec<f64>)>;
+
+fn native_samples(plant: &Plant, sc: &Scenario, fid: Fidelity) -> Result<Samples, String> {
+    let flat = plant.table.flat::<f64>();
+    let mut lp = Loop::new(plant, sc, &flat, SchemeKind::Optimal, fid)?;
+    let steps = (sc.run.t_end_s / sc.run.dt_s).round() as u64;
+    let mut v = Vec::with_capacity(steps as usize);
+    for _ in 0..steps {
+        lp.advance()?;
+        let s = lp.snapshot();
+        v.push((s.t_s, s.out.iter().map(|o| o.f_hz).collect(), s.p_w.clone()));
+    }
+    Ok(v)
+}
+
+/// How far a native run at a coarser communication step (`coarse`) is from the run at the
+/// scenario's 1/12800 s (`reference`), over the whole run: the largest |Δf| (Hz) and
 /// |ΔP|/max(|P|, 1 W) of any DG at every time both runs reach (the coarse step's multiples
 /// that are also multiples of 1/12800 s to 1e-9 s), and the time of the largest |Δf|.
-fn deviation_from_fine(
-    plant: &Plant,
-    fine: &Scenario,
-    coarse: &Scenario,
-    fid: Fidelity,
-) -> Result<Value, String> {
-    let flat = plant.table.flat::<f64>();
-    // Per step: time, each DG's frequency (Hz) and power (W).
-    type Samples = Vec<(f64, Vec<f64>, Vec<f64>)>;
-    let samples = |sc: &Scenario| -> Result<Samples, String> {
-        let mut lp = Loop::new(plant, sc, &flat, SchemeKind::Optimal, fid)?;
-        let steps = (sc.run.t_end_s / sc.run.dt_s).round() as u64;
-        let mut v = Vec::with_capacity(steps as usize);
-        for _ in 0..steps {
-            lp.advance()?;
-            let s = lp.snapshot();
-            v.push((s.t_s, s.out.iter().map(|o| o.f_hz).collect(), s.p_w.clone()));
-        }
-        Ok(v)
-    };
-    let reference = samples(fine)?;
-    let coarse_run = samples(coarse)?;
+fn deviation_from_fine(reference: &Samples, reference_dt_s: f64, coarse: &Samples) -> Value {
     let (mut df, mut dp, mut at, mut compared) = (0.0f64, 0.0f64, 0.0, 0usize);
     let mut j = 0;
-    for (t, f, p) in &coarse_run {
+    for (t, f, p) in coarse {
         while j + 1 < reference.len() && reference[j].0 < t - 1e-9 {
             j += 1;
         }
@@ -510,13 +505,13 @@ fn deviation_from_fine(
             dp = dp.max((p[k] - pr[k]).abs() / pr[k].abs().max(1.0));
         }
     }
-    Ok(json!({
+    json!({
         "compared_times": compared,
         "max_abs_df_hz": df,
         "at_t_s": at,
         "max_rel_dp": dp,
-        "reference_dt_s": fine.run.dt_s,
-    }))
+        "reference_dt_s": reference_dt_s,
+    })
 }
 
 /// The co-simulation runs of Case 1: (fidelity, communication step).
@@ -549,15 +544,25 @@ fn cosim_section(cfg: &design::Config, opts: &Options) -> Result<Value, String> 
     let plant = Plant::new(cfg.clone())?;
     let t_end = if opts.quick { 0.3 } else { 3.0 };
     let reps = if opts.quick { 1 } else { 3 };
+    let fine = case1(1.0 / 12_800.0, t_end)?;
+    // The 1/12800 s reference of each fidelity, run once (not timed) for all coarser steps.
+    let mut references: Vec<(Fidelity, Samples)> = Vec::new();
     let mut runs = Vec::new();
     for (fid, dt, why) in case1_runs() {
         let sc = case1(dt, t_end)?;
         let fmu_s = cosim_seconds(&opts.fmus, &plant, &sc, fid, reps)?;
         let (native_s, _) = native_seconds(&plant, &sc, fid, reps)?;
         let steps = (t_end / dt).round();
-        let fine = case1(1.0 / 12_800.0, t_end)?;
         let deviation = if dt > fine.run.dt_s {
-            deviation_from_fine(&plant, &fine, &sc, fid)?
+            if !references.iter().any(|(f, _)| *f == fid) {
+                references.push((fid, native_samples(&plant, &fine, fid)?));
+            }
+            let reference = &references
+                .iter()
+                .find(|(f, _)| *f == fid)
+                .expect("pushed")
+                .1;
+            deviation_from_fine(reference, fine.run.dt_s, &native_samples(&plant, &sc, fid)?)
         } else {
             Value::Null
         };
