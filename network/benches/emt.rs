@@ -7,28 +7,15 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use network::emt::{Emt, Outputs, StepMethod};
-use network::{Branch, Circuit, Load};
+use network::Load;
 use std::hint::black_box;
 use std::time::Duration;
 
 const DT: f64 = 1.0 / 12_800.0;
 
-fn circuit(n: usize, cap: bool) -> Circuit {
-    let lines = [1.5e-3, 1.6e-3, 1.2e-3];
-    Circuit::new(
-        (0..n)
-            .map(|k| Branch {
-                l_f_h: 1.5e-3,
-                r_f_ohm: 0.4,
-                c_f_f: if cap { 20e-6 } else { 0.0 },
-                r_d_ohm: if cap { 3.3 } else { 0.0 },
-                l_line_h: lines[k % 3],
-                r_line_ohm: 0.05,
-            })
-            .collect(),
-    )
-    .unwrap()
-}
+#[path = "../tests/common/table1.rs"]
+mod table1;
+use table1::circuit;
 
 fn held_step(c: &mut Criterion) {
     let load = Load {

@@ -6,6 +6,8 @@ use network::emt::{Emt, Outputs, State, StepMethod};
 use network::{Branch, Circuit, Load};
 use proptest::prelude::*;
 
+mod common;
+
 /// Relative tolerance: every state entry and output of the composite run within `TOL` times
 /// the scale of the substep run (see `run_both`), at every step of a run of up to 60 steps.
 const TOL: f64 = 1e-12;
@@ -264,20 +266,7 @@ proptest! {
 
 /// Table 1's filters, lines cycling 1.5/1.6/1.2 mH.
 fn paper(n: usize) -> Circuit {
-    let lines = [1.5e-3, 1.6e-3, 1.2e-3];
-    Circuit::new(
-        (0..n)
-            .map(|k| Branch {
-                l_f_h: 1.5e-3,
-                r_f_ohm: 0.4,
-                c_f_f: 20e-6,
-                r_d_ohm: 3.3,
-                l_line_h: lines[k % 3],
-                r_line_ohm: 0.05,
-            })
-            .collect(),
-    )
-    .unwrap()
+    common::table1::circuit(n, true)
 }
 
 const DT: f64 = 1.0 / 12_800.0;
