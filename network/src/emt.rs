@@ -205,10 +205,7 @@ impl Composite {
             self.u[j - p] = 1.0;
         }
         Composite::scatter(&d.dg, open, &self.z, &mut self.scratch);
-        for i in 0..self.m {
-            Emt::substep(&mut self.scratch, d, &self.u, &self.u, i > 0);
-        }
-        Emt::finish(&mut self.scratch, d);
+        Emt::held_substeps(&mut self.scratch, d, &self.u, self.m);
         let rows = self.rows;
         let col = &mut Arc::make_mut(&mut self.mat)[j * rows..j * rows + p];
         Composite::gather(&d.dg, open, &self.scratch, col);
@@ -567,6 +564,15 @@ impl Emt {
         };
     }
 
+    /// `m` substeps with the inverter voltages `u` held, completed: one held step by
+    /// substeps, and what each column of the composite map is built from.
+    fn held_substeps(s: &mut State, d: &Discretisation, u: &[f64], m: usize) {
+        for j in 0..m {
+            Emt::substep(s, d, u, u, j > 0);
+        }
+        Emt::finish(s, d);
+    }
+
     /// Completes the last substep's update (see [`Emt::substep`]).
     fn finish(s: &mut State, d: &Discretisation) {
         let i_s = s.i_s_a;
@@ -680,10 +686,7 @@ impl Emt {
             let c = d.composite.as_mut().expect("planned");
             c.step(&d.dg, d.load.is_open(), &mut self.state, u);
         } else {
-            for j in 0..m {
-                Emt::substep(&mut self.state, d, u, u, j > 0);
-            }
-            Emt::finish(&mut self.state, d);
+            Emt::held_substeps(&mut self.state, d, u, m);
         }
         self.outputs_into(self.disc.as_ref().expect("prepared"), u, out);
         Ok(())
