@@ -52,3 +52,10 @@ pub use law::{
     Rates, Scheme, MEAS_LIMIT_W, PSI_MIN_POWER_PU,
 };
 pub use real::Real;
+
+/// The paper's control sampling rate, Hz: its DG units are sampled at 12.8 kHz by a
+/// TMS320F28335 (Sec. 7). The default step of the controller FMU, the scenarios and the benches.
+pub const SAMPLE_RATE_HZ: f64 = 12_800.0;
+
+/// The sampling period `1 / SAMPLE_RATE_HZ`, s (the same bits as `1.0 / 12_800.0`).
+pub const SAMPLE_PERIOD_S: f64 = 1.0 / SAMPLE_RATE_HZ;
