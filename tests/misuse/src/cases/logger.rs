@@ -4,7 +4,7 @@
 //! FMI 2.0 §2.1.5: the logger is printf-like (`message` is a format); `instanceName` and
 //! `category` are plain strings. An instance name such as `%s%n` must reach the logger
 //! unchanged and never be used as a format (every record is checked by
-//! [`crate::harness::check_records`]: exact name, and no importer text used as a format). With
+//! [`crate::harness::logger::check_records`]: exact name, and no importer text used as a format). With
 //! `loggingOn = fmi2False` "debug logging is disabled": only messages that explain a Warning,
 //! Error or Fatal may arrive.
 

@@ -6,7 +6,7 @@
 //! status **and** the logger: a non-OK status needs a message with that status (Discard: when
 //! `loggingOn` was true), and every logger call must carry the instance's environment and
 //! exact name, and no text of the importer (instance name, string values, categories) may be
-//! used as the printf format ([`crate::harness::check_records`]).
+//! used as the printf format ([`crate::harness::logger::check_records`]).
 
 mod api;
 mod fmu_state;
