@@ -9,9 +9,29 @@ use importer::ffi::{Component, FmuStatePtr, RawApi, FMI2_FALSE, FMI2_TRUE};
 
 use crate::harness::{State, DO_STEP_STATUS, LAST_SUCCESSFUL_TIME, PENDING_STATUS, TERMINATED};
 
-/// An FMI 2.0 function taking an `fmi2Component`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum F {
+/// Declares [`F`] from one list of the functions; [`F::ALL`] and [`F::name`] (the C name,
+/// `fmi2` + the variant) derive from it.
+macro_rules! functions {
+    ($($f:ident,)*) => {
+        /// An FMI 2.0 function taking an `fmi2Component`.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum F {
+            $($f,)*
+        }
+
+        impl F {
+            pub const ALL: [F; [$(stringify!($f),)*].len()] = [$(F::$f,)*];
+
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(F::$f => concat!("fmi2", stringify!($f)),)*
+                }
+            }
+        }
+    };
+}
+
+functions! {
     SetDebugLogging,
     SetupExperiment,
     EnterInitializationMode,
@@ -47,74 +67,6 @@ pub enum F {
 use F::*;
 
 impl F {
-    pub const ALL: [F; 30] = [
-        SetDebugLogging,
-        SetupExperiment,
-        EnterInitializationMode,
-        ExitInitializationMode,
-        Terminate,
-        Reset,
-        GetReal,
-        GetInteger,
-        GetBoolean,
-        GetString,
-        SetReal,
-        SetInteger,
-        SetBoolean,
-        SetString,
-        GetFMUstate,
-        SetFMUstate,
-        FreeFMUstate,
-        SerializedFMUstateSize,
-        SerializeFMUstate,
-        DeSerializeFMUstate,
-        GetDirectionalDerivative,
-        SetRealInputDerivatives,
-        GetRealOutputDerivatives,
-        DoStep,
-        CancelStep,
-        GetStatus,
-        GetRealStatus,
-        GetIntegerStatus,
-        GetBooleanStatus,
-        GetStringStatus,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            SetDebugLogging => "fmi2SetDebugLogging",
-            SetupExperiment => "fmi2SetupExperiment",
-            EnterInitializationMode => "fmi2EnterInitializationMode",
-            ExitInitializationMode => "fmi2ExitInitializationMode",
-            Terminate => "fmi2Terminate",
-            Reset => "fmi2Reset",
-            GetReal => "fmi2GetReal",
-            GetInteger => "fmi2GetInteger",
-            GetBoolean => "fmi2GetBoolean",
-            GetString => "fmi2GetString",
-            SetReal => "fmi2SetReal",
-            SetInteger => "fmi2SetInteger",
-            SetBoolean => "fmi2SetBoolean",
-            SetString => "fmi2SetString",
-            GetFMUstate => "fmi2GetFMUstate",
-            SetFMUstate => "fmi2SetFMUstate",
-            FreeFMUstate => "fmi2FreeFMUstate",
-            SerializedFMUstateSize => "fmi2SerializedFMUstateSize",
-            SerializeFMUstate => "fmi2SerializeFMUstate",
-            DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
-            GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
-            SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
-            GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
-            DoStep => "fmi2DoStep",
-            CancelStep => "fmi2CancelStep",
-            GetStatus => "fmi2GetStatus",
-            GetRealStatus => "fmi2GetRealStatus",
-            GetIntegerStatus => "fmi2GetIntegerStatus",
-            GetBooleanStatus => "fmi2GetBooleanStatus",
-            GetStringStatus => "fmi2GetStringStatus",
-        }
-    }
-
     /// Whether FMI 2.0 allows the call in `state`: the Co-Simulation state table of §4.2.4
     /// (columns instantiated, initializationMode, stepComplete, terminated, error; the states
     /// stepInProgress, stepFailed, stepCanceled and fatal are not reached by the suite).
