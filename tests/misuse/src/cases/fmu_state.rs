@@ -12,7 +12,9 @@ use std::ptr;
 
 use importer::ffi::FmuStatePtr;
 
-use super::{case, drive, ensure, run, same_trace, steps, Case, Scenario, Trace};
+use super::{
+    case, drive, ensure, refused, run, same_trace, steps, when, Case, Ctx, Scenario, Trace,
+};
 use crate::harness::{Inst, State, Target, ERROR, OK};
 
 const N: usize = 40;
@@ -58,6 +60,17 @@ fn reference<'t>(t: &'t Target) -> Result<Reference<'t>, String> {
     })
 }
 
+/// A case body on the [`Reference`] run; the reference state is freed after it.
+fn on_reference(
+    body: impl Fn(&Ctx, &Reference) -> Result<(), String> + 'static,
+) -> impl Fn(&Ctx) -> Result<(), String> + 'static {
+    move |cx| {
+        let r = reference(cx.t)?;
+        body(cx, &r)?;
+        free(&r.inst, r.state)
+    }
+}
+
 /// The time after `k` steps of `h`, accumulated as the runs do.
 fn accumulated(h: f64, k: usize) -> f64 {
     let mut t = 0.0;
@@ -96,25 +109,17 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
     v.push(case(
         "fmu-state/get-set-same-instance",
         "fmi2SetFMUstate then the same steps: the outputs and the final state bit for bit as after fmi2GetFMUstate",
-        |cx| {
-            if !supported(cx.t) {
-                return Ok(());
-            }
-            let r = reference(cx.t)?;
+        when(supported, on_reference(|_, r| {
             r.inst.ok("fmi2SetFMUstate", r.inst.set_state(r.state))?;
             let again = continue_from(&r.inst, &r.sc, r.t_k)?;
             same_trace("after fmi2SetFMUstate", &r.continuation, &again)?;
-            free(&r.inst, r.state)
-        },
+            Ok(())
+        })),
     ));
     v.push(case(
         "fmu-state/get-set-other-instance",
         "a state of one instance set into another (stepComplete, or just instantiated): it continues bit for bit as the first",
-        |cx| {
-            if !supported(cx.t) {
-                return Ok(());
-            }
-            let r = reference(cx.t)?;
+        when(supported, on_reference(|cx, r| {
             for fresh_state in [State::StepComplete, State::Instantiated] {
                 let other = Inst::new(cx.t, "other")?;
                 drive(&other, fresh_state)?;
@@ -126,32 +131,25 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
                     &again,
                 )?;
             }
-            free(&r.inst, r.state)
-        },
+            Ok(())
+        })),
     ));
     v.push(case(
         "fmu-state/restore-after-error",
         "§2.1.3: after fmi2Error, fmi2SetFMUstate of a state taken before restores it; the run continues bit for bit",
-        |cx| {
-            if !supported(cx.t) {
-                return Ok(());
-            }
-            let r = reference(cx.t)?;
+        when(supported, on_reference(|_, r| {
             let i = &r.inst;
             i.expect("fmi2DoStep(h = -1)", i.do_step(r.t_k, -1.0), &[ERROR])?;
             i.ok("fmi2SetFMUstate in error", i.set_state(r.state))?;
             let again = continue_from(i, &r.sc, r.t_k)?;
             same_trace("after the restore", &r.continuation, &again)?;
-            free(i, r.state)
-        },
+            Ok(())
+        })),
     ));
     v.push(case(
         "fmu-state/state-of-instantiated",
         "a state taken right after fmi2Instantiate, set after a whole run: the next run equals a fresh instance's, bit for bit",
-        |cx| {
-            if !supported(cx.t) {
-                return Ok(());
-            }
+        when(supported, |cx| {
             let sc = Scenario::new(cx.t, 5, 20);
             let fresh = run(&Inst::new(cx.t, "x")?, &sc)?;
             let i = Inst::new(cx.t, "x")?;
@@ -163,15 +161,12 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
             let again = run(&i, &sc)?;
             free(&i, s0)?;
             same_trace("run after restoring the instantiated state", &fresh, &again)
-        },
+        }),
     ));
     v.push(case(
         "fmu-state/get-overwrites-existing",
         "fmi2GetFMUstate with *FMUstate a state of this FMU: fmi2OK, the state now holds the current point",
-        |cx| {
-            if !supported(cx.t) {
-                return Ok(());
-            }
+        when(supported, |cx| {
             let r = reference(cx.t)?;
             let i = &r.inst;
             // r.inst is at step N now; overwrite r.state with step N, then go back and compare.
@@ -182,15 +177,12 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
             let again = super::final_state(i)?;
             ensure!(after_n == again, "the overwritten state is not the current point");
             free(i, s)
-        },
+        }),
     ));
     v.push(case(
         "fmu-state/free-twice",
         "fmi2FreeFMUstate sets *FMUstate to NULL; the second call with NULL is ignored: fmi2OK",
-        |cx| {
-            if !supported(cx.t) {
-                return Ok(());
-            }
+        when(supported, |cx| {
             let i = Inst::new(cx.t, "x")?;
             drive(&i, State::StepComplete)?;
             let mut s = ptr::null_mut();
@@ -199,7 +191,7 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
             ensure!(s.is_null(), "*FMUstate not NULL after fmi2FreeFMUstate");
             i.expect("fmi2FreeFMUstate(&NULL)", i.free_state(&mut s), &[OK])?;
             Ok(())
-        },
+        }),
     ));
     v.push(case(
         "fmu-state/free-NULL-pointer",
@@ -214,10 +206,7 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
     v.push(case(
         "fmu-state/200-states",
         "200 states taken, set in random order and freed: every call fmi2OK",
-        |cx| {
-            if !supported(cx.t) {
-                return Ok(());
-            }
+        when(supported, |cx| {
             let i = Inst::new(cx.t, "x")?;
             let mut t = drive(&i, State::StepComplete)?;
             let mut states = Vec::new();
@@ -241,7 +230,7 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
                 free(&i, s)?;
             }
             Ok(())
-        },
+        }),
     ));
     null_and_foreign_pointers(have_other, v);
     serialisation(have_other, v);
@@ -308,15 +297,12 @@ fn null_and_foreign_pointers(have_other: bool, v: &mut Vec<Case>) {
             ));
         }
     }
-    v.push(case(
+    v.push(refused(
         "fmu-state/fmi2GetFMUstate/NULL",
         "FMUstate argument NULL: fmi2Error with a message",
-        |cx| {
-            let i = Inst::new(cx.t, "x")?;
-            drive(&i, State::StepComplete)?;
-            i.expect("fmi2GetFMUstate(NULL)", i.get_state_null(), &[ERROR])?;
-            Ok(())
-        },
+        State::StepComplete,
+        "fmi2GetFMUstate(NULL)",
+        |i| i.get_state_null(),
     ));
     v.push(case(
         "fmu-state/fmi2GetFMUstate/into-zeroed-memory",
@@ -337,11 +323,7 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
     v.push(case(
         "serialize/round-trip",
         "serialise, deserialise (same and other instance), set: the run continues bit for bit; serialising the copy gives the same bytes",
-        |cx| {
-            if !serialisable(cx.t) {
-                return Ok(());
-            }
-            let r = reference(cx.t)?;
+        when(serialisable, on_reference(|cx, r| {
             let bytes = r.inst.serialize(r.state)?;
             for other in [false, true] {
                 let holder;
@@ -364,44 +346,40 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
                 )?;
                 free(i, s)?;
             }
-            free(&r.inst, r.state)
-        },
+            Ok(())
+        })),
     ));
     v.push(case(
         "serialize/into-existing-state",
         "fmi2DeSerializeFMUstate with *FMUstate a state of this FMU: fmi2OK, the state replaced",
-        |cx| {
-            if !serialisable(cx.t) {
-                return Ok(());
-            }
-            let r = reference(cx.t)?;
-            let bytes = r.inst.serialize(r.state)?;
-            let i = Inst::new(cx.t, "x")?;
-            drive(&i, State::StepComplete)?;
-            let mut s = ptr::null_mut();
-            i.ok("fmi2GetFMUstate", i.get_state(&mut s))?;
-            i.ok(
-                "fmi2DeSerializeFMUstate(into existing)",
-                i.deserialize(Some(&bytes), bytes.len(), &mut s),
-            )?;
-            i.ok("fmi2SetFMUstate", i.set_state(s))?;
-            let again = continue_from(&i, &r.sc, r.t_k)?;
-            same_trace(
-                "after deserialising into an existing state",
-                &r.continuation,
-                &again,
-            )?;
-            free(&i, s)?;
-            free(&r.inst, r.state)
-        },
+        when(
+            serialisable,
+            on_reference(|cx, r| {
+                let bytes = r.inst.serialize(r.state)?;
+                let i = Inst::new(cx.t, "x")?;
+                drive(&i, State::StepComplete)?;
+                let mut s = ptr::null_mut();
+                i.ok("fmi2GetFMUstate", i.get_state(&mut s))?;
+                i.ok(
+                    "fmi2DeSerializeFMUstate(into existing)",
+                    i.deserialize(Some(&bytes), bytes.len(), &mut s),
+                )?;
+                i.ok("fmi2SetFMUstate", i.set_state(s))?;
+                let again = continue_from(&i, &r.sc, r.t_k)?;
+                same_trace(
+                    "after deserialising into an existing state",
+                    &r.continuation,
+                    &again,
+                )?;
+                free(&i, s)?;
+                Ok(())
+            }),
+        ),
     ));
     v.push(case(
         "serialize/buffer-too-small",
         "size below fmi2SerializedFMUstateSize (and 0): fmi2Error with a message, nothing written beyond size",
-        |cx| {
-            if !serialisable(cx.t) {
-                return Ok(());
-            }
+        when(serialisable, |cx| {
             let i = Inst::new(cx.t, "x")?;
             drive(&i, State::StepComplete)?;
             let mut s = ptr::null_mut();
@@ -416,15 +394,12 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
                 i.ok("fmi2SetFMUstate", i.set_state(s))?;
             }
             free(&i, s)
-        },
+        }),
     ));
     v.push(case(
         "serialize/size-and-buffer-NULL",
         "fmi2SerializedFMUstateSize(size = NULL), fmi2SerializeFMUstate(buffer = NULL), fmi2DeSerializeFMUstate(buffer = NULL or FMUstate = NULL): fmi2Error with a message",
-        |cx| {
-            if !serialisable(cx.t) {
-                return Ok(());
-            }
+        when(serialisable, |cx| {
             let i = Inst::new(cx.t, "x")?;
             drive(&i, State::StepComplete)?;
             let mut s = ptr::null_mut();
@@ -437,15 +412,12 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
             ensure!(t.is_null(), "a state was created from a NULL buffer");
             i.expect("fmi2DeSerializeFMUstate(FMUstate = NULL)", i.deserialize_null_target(&bytes), &[ERROR])?;
             free(&i, s)
-        },
+        }),
     ));
     v.push(case(
         "deserialize/random-bytes",
         "random buffers of 0..64 KiB bytes (and of the real size): fmi2Error with a message, no state created",
-        |cx| {
-            if !serialisable(cx.t) {
-                return Ok(());
-            }
+        when(serialisable, |cx| {
             let real = serialised_after(cx.t, 3)?;
             let i = Inst::new(cx.t, "x")?;
             let mut x = 0x9E37_79B9_7F4A_7C15u64;
@@ -465,15 +437,12 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
                 }
             }
             Ok(())
-        },
+        }),
     ));
     v.push(case(
         "deserialize/truncated",
         "every proper prefix of a real serialised state: fmi2Error with a message",
-        |cx| {
-            if !serialisable(cx.t) {
-                return Ok(());
-            }
+        when(serialisable, |cx| {
             let real = serialised_after(cx.t, 3)?;
             let i = Inst::new(cx.t, "x")?;
             for n in 0..real.len() {
@@ -484,15 +453,12 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
                 )?;
             }
             Ok(())
-        },
+        }),
     ));
     v.push(case(
         "deserialize/one-byte-corrupted",
         "a real serialised state with any one byte changed (xor 0xFF, then xor 0x01): fmi2Error with a message",
-        |cx| {
-            if !serialisable(cx.t) {
-                return Ok(());
-            }
+        when(serialisable, |cx| {
             let real = serialised_after(cx.t, 3)?;
             let i = Inst::new(cx.t, "x")?;
             for mask in [0xFFu8, 0x01] {
@@ -503,15 +469,12 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
                 }
             }
             Ok(())
-        },
+        }),
     ));
     v.push(case(
         "deserialize/trailing-bytes",
         "a real serialised state followed by extra bytes: fmi2Error with a message, or a state that continues bit for bit",
-        |cx| {
-            if !serialisable(cx.t) {
-                return Ok(());
-            }
+        when(serialisable, |cx| {
             let r = reference(cx.t)?;
             let mut bytes = r.inst.serialize(r.state)?;
             bytes.extend_from_slice(&[0u8; 8]);
@@ -527,16 +490,13 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
                 ensure!(s.is_null(), "a state was created although the call failed");
             }
             Ok(())
-        },
+        }),
     ));
     if have_other {
         v.push(case(
             "deserialize/other-fmus-state",
             "a serialised state of another FMU: fmi2Error with a message",
-            |cx| {
-                if !serialisable(cx.t) {
-                    return Ok(());
-                }
+            when(serialisable, |cx| {
                 let other = cx.other.ok_or("no other FMU")?;
                 if !serialisable(other) {
                     return Ok(());
@@ -544,7 +504,7 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
                 let foreign = serialised_after(other, 3)?;
                 let i = Inst::new(cx.t, "x")?;
                 reject(&i, &foreign, &format!("{}'s state", other.name))
-            },
+            }),
         ));
     }
 }

@@ -67,6 +67,19 @@ fn c(s: &str) -> Option<CString> {
 
 type Tweak = fn(&Target, &mut InstantiateArgs);
 
+type Check = fn(&Target, &str, InstantiateArgs) -> Result<(), String>;
+
+/// One case per row: the valid arguments with the row's change, judged by `check`.
+fn tweaked(v: &mut Vec<Case>, rows: Vec<(&'static str, Tweak)>, spec: &'static str, check: Check) {
+    for (name, tweak) in rows {
+        v.push(case(format!("instantiate/{name}"), spec, move |cx| {
+            let mut a = InstantiateArgs::valid(cx.t, "inst");
+            tweak(cx.t, &mut a);
+            check(cx.t, name, a)
+        }));
+    }
+}
+
 pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
     const FAIL: &str = "NULL, and the logger called with fmi2Error and the reason";
     let failing: Vec<(&str, Tweak)> = vec![
@@ -88,13 +101,7 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
         ("fmuType-7", |_, a| a.fmu_type = 7),
         ("fmuType-negative", |_, a| a.fmu_type = -1),
     ];
-    for (name, tweak) in failing {
-        v.push(case(format!("instantiate/{name}"), FAIL, move |cx| {
-            let mut a = InstantiateArgs::valid(cx.t, "inst");
-            tweak(cx.t, &mut a);
-            must_fail(cx.t, name, a)
-        }));
-    }
+    tweaked(v, failing, FAIL, must_fail);
     if have_other {
         v.push(case("instantiate/fmuGUID-of-the-other-fmu", FAIL, |cx| {
             let mut a = InstantiateArgs::valid(cx.t, "inst");
@@ -168,17 +175,12 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
             a.resources = c("file:///tmp/%s%n%d%x/resources")
         }),
     ];
-    for (name, tweak) in odd_locations {
-        v.push(case(
-            format!("instantiate/{name}"),
-            "NULL with a logged reason, or (an FMU needing no resources) an instance that works",
-            move |cx| {
-                let mut a = InstantiateArgs::valid(cx.t, "inst");
-                tweak(cx.t, &mut a);
-                fail_or_work(cx.t, name, a)
-            },
-        ));
-    }
+    tweaked(
+        v,
+        odd_locations,
+        "NULL with a logged reason, or (an FMU needing no resources) an instance that works",
+        fail_or_work,
+    );
     let good_locations: Vec<(&str, Tweak)> = vec![
         ("fmuResourceLocation-file-single-slash", |t, a| {
             a.resources = c(&format!("file:{}", resource_path(t)))
@@ -205,17 +207,7 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
             a.resources = c(&format!("file://{enc}"))
         }),
     ];
-    for (name, tweak) in good_locations {
-        v.push(case(
-            format!("instantiate/{name}"),
-            "an instance that works (\"file\" with an absolute path, with or without authority, must be understood)",
-            move |cx| {
-                let mut a = InstantiateArgs::valid(cx.t, "inst");
-                tweak(cx.t, &mut a);
-                must_work(cx.t, name, a)
-            },
-        ));
-    }
+    tweaked(v, good_locations, "an instance that works (\"file\" with an absolute path, with or without authority, must be understood)", must_work);
     let working: Vec<(&str, Tweak)> = vec![
         ("visible-true", |_, a| a.visible = 1),
         ("loggingOn-true", |_, a| a.logging_on = 1),
@@ -227,17 +219,7 @@ pub fn cases(_t: &Target, have_other: bool, v: &mut Vec<Case>) {
             a.name = c("Wechselrichter-Ω-µ-€")
         }),
     ];
-    for (name, tweak) in working {
-        v.push(case(
-            format!("instantiate/{name}"),
-            "an instance that works",
-            move |cx| {
-                let mut a = InstantiateArgs::valid(cx.t, "inst");
-                tweak(cx.t, &mut a);
-                must_work(cx.t, name, a)
-            },
-        ));
-    }
+    tweaked(v, working, "an instance that works", must_work);
     v.push(case(
         "instantiate/same-name-twice",
         "two instances with one name both work (the name is only for messages)",

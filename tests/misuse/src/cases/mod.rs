@@ -67,6 +67,33 @@ pub fn all(t: &Target, other: Option<&Target>) -> Vec<Case> {
 
 // ----- shared helpers ----------------------------------------------------------------------------
 
+/// A case that drives a fresh instance into `state` and requires `call` to be refused there:
+/// fmi2Error with a message.
+fn refused(
+    name: impl Into<String>,
+    spec: impl Into<String>,
+    state: State,
+    what: impl Into<String>,
+    call: impl Fn(&Inst) -> i32 + 'static,
+) -> Case {
+    let what = what.into();
+    case(name, spec, move |cx| {
+        let i = Inst::new(cx.t, "refused")?;
+        drive(&i, state)?;
+        i.expect(&what, call(&i), &[ERROR])?;
+        Ok(())
+    })
+}
+
+/// A case body that runs only where the FMU declares what it tests (`declared`, e.g. the
+/// capability flag); elsewhere there is nothing to check.
+fn when(
+    declared: fn(&Target) -> bool,
+    body: impl Fn(&Ctx) -> Result<(), String> + 'static,
+) -> impl Fn(&Ctx) -> Result<(), String> + 'static {
+    move |cx| if declared(cx.t) { body(cx) } else { Ok(()) }
+}
+
 /// A `Result` check with a message.
 macro_rules! ensure {
     ($cond:expr, $($fmt:tt)*) => {

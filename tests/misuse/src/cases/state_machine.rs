@@ -13,7 +13,7 @@ use std::ptr;
 
 use model_description::Causality;
 
-use super::{case, drive, ensure, Case, Ctx};
+use super::{case, drive, ensure, refused, Case, Ctx};
 use crate::calls::{invoke, Args, F};
 use crate::harness::{Base, Inst, State, Target, DISCARD, ERROR, OK, SUCCESS, WARNING};
 
@@ -176,25 +176,19 @@ pub fn cases(t: &Target, v: &mut Vec<Case>) {
             },
         ));
     }
-    v.push(case(
+    v.push(refused(
         "sequence/terminate-twice",
         "the second fmi2Terminate is in terminated: fmi2Error with a message",
-        |cx| {
-            let i = Inst::new(cx.t, "seq")?;
-            drive(&i, State::Terminated)?;
-            i.expect("second fmi2Terminate", i.terminate(), &[ERROR])?;
-            Ok(())
-        },
+        State::Terminated,
+        "second fmi2Terminate",
+        |i| i.terminate(),
     ));
-    v.push(case(
+    v.push(refused(
         "sequence/terminate-after-error",
         "fmi2Terminate is not allowed after fmi2Error (§2.1.6): fmi2Error with a message",
-        |cx| {
-            let i = Inst::new(cx.t, "seq")?;
-            drive(&i, State::Error)?;
-            i.expect("fmi2Terminate in error", i.terminate(), &[ERROR])?;
-            Ok(())
-        },
+        State::Error,
+        "fmi2Terminate in error",
+        |i| i.terminate(),
     ));
     v.push(case(
         "sequence/final-values-after-terminate",

@@ -12,7 +12,7 @@ use std::ffi::{c_char, CString};
 
 use model_description::Causality;
 
-use super::{case, drive, ensure, input_values, Case, Ctx, Flow, Tolerant};
+use super::{case, drive, ensure, input_values, refused, Case, Ctx, Flow, Tolerant};
 use crate::harness::{Base, Inst, Start, State, Target, Var, ERROR, SUCCESS};
 
 pub fn cases(t: &Target, v: &mut Vec<Case>) {
@@ -215,15 +215,12 @@ fn value_references(t: &Target, v: &mut Vec<Case>) {
             }
             for (label, vr) in bad {
                 let what = format!("{func}(vr = {vr})");
-                v.push(case(
+                v.push(refused(
                     format!("vr/{func}/{label}"),
                     "a value reference of no variable of this type: fmi2Error with a message",
-                    move |cx| {
-                        let inst = Inst::new(cx.t, "vr")?;
-                        drive(&inst, State::StepComplete)?;
-                        inst.expect(&what, get_set_one(&inst, get, b, vr), &[ERROR])?;
-                        Ok(())
-                    },
+                    State::StepComplete,
+                    what,
+                    move |i| get_set_one(i, get, b, vr),
                 ));
             }
             for other in Base::ALL {
