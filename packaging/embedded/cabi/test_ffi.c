@@ -15,13 +15,7 @@
 
 #include "c_vector.h"
 #include "cascade_controller.h"
-
-static float f_of(uint32_t b)
-{
-    float f;
-    memcpy(&f, &b, sizeof f);
-    return f;
-}
+#include "cv_params.h"
 
 static unsigned char *read_file(const char *path, size_t *len)
 {
@@ -54,23 +48,6 @@ static void expect(int got, int want, const char *what)
 }
 
 static float i_a[CV_K], g_w[CV_N_DG * CV_K], g_sum_w[CV_K];
-
-static cascade_params params_of(int dg)
-{
-    cascade_params p;
-    memset(&p, 0, sizeof p);
-    p.index = (uint32_t)dg;
-    p.scheme = CASCADE_SCHEME_OPTIMAL;
-    p.v_pcc_v = f_of(CV_PARAMS[dg][0]);
-    p.f_min_hz = f_of(CV_PARAMS[dg][1]);
-    p.f_max_hz = f_of(CV_PARAMS[dg][2]);
-    p.h_hz_per_pu = f_of(CV_PARAMS[dg][3]);
-    p.s_base_va = f_of(CV_PARAMS[dg][4]);
-    p.w_c_rad_s = f_of(CV_PARAMS[dg][5]);
-    p.i_min_a = f_of(CV_PARAMS[dg][6]);
-    p.phi_min = f_of(CV_PARAMS[dg][7]);
-    return p;
-}
 
 static void misuse(void)
 {
@@ -167,13 +144,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: %s MEAS.bin HOST-F32.bin [STEPS]\n", argv[0]);
         return 2;
     }
-    for (int j = 0; j < CV_K; j++) {
-        i_a[j] = f_of(CV_I_A[j]);
-        g_sum_w[j] = f_of(CV_G_SUM_W[j]);
-    }
-    for (int j = 0; j < CV_N_DG * CV_K; j++) {
-        g_w[j] = f_of(CV_G_W[j]);
-    }
+    cv_load_tables(i_a, g_w, g_sum_w);
     size_t meas_len, host_len;
     unsigned char *meas = read_file(argv[1], &meas_len);
     unsigned char *host = read_file(argv[2], &host_len);

@@ -14,6 +14,7 @@
 
 #include "c_vector.h"
 #include "cascade_controller.h"
+#include "cv_params.h"
 
 /* The measurement vector (f32 I, P, Q per step and DG), straight from the generator's file. */
 __asm__(".section .rodata.cv_meas,\"a\",%progbits\n"
@@ -124,15 +125,6 @@ __attribute__((used, section(".vector_table.exceptions"))) void (*const CASCADE_
 };
 
 /* --- the test ---------------------------------------------------------------------------- */
-static float f_of(uint32_t b)
-{
-    union {
-        uint32_t u;
-        float f;
-    } x = {b};
-    return x.f;
-}
-
 static float i_a[CV_K], g_w[CV_N_DG * CV_K], g_sum_w[CV_K];
 static cascade_ctrl ctrl[CV_N_DG]; /* .bss: all zero, as the ABI asks */
 static uint32_t buf[1200];         /* 100 records */
@@ -147,25 +139,9 @@ __attribute__((noinline)) static int step_one(cascade_ctrl *c, const float *m, c
 
 int c_main(void)
 {
-    for (int j = 0; j < CV_K; j++) {
-        i_a[j] = f_of(CV_I_A[j]);
-        g_sum_w[j] = f_of(CV_G_SUM_W[j]);
-    }
-    for (int j = 0; j < CV_N_DG * CV_K; j++) {
-        g_w[j] = f_of(CV_G_W[j]);
-    }
+    cv_load_tables(i_a, g_w, g_sum_w);
     for (int d = 0; d < CV_N_DG; d++) {
-        cascade_params p = {0};
-        p.index = (uint32_t)d;
-        p.scheme = CASCADE_SCHEME_OPTIMAL;
-        p.v_pcc_v = f_of(CV_PARAMS[d][0]);
-        p.f_min_hz = f_of(CV_PARAMS[d][1]);
-        p.f_max_hz = f_of(CV_PARAMS[d][2]);
-        p.h_hz_per_pu = f_of(CV_PARAMS[d][3]);
-        p.s_base_va = f_of(CV_PARAMS[d][4]);
-        p.w_c_rad_s = f_of(CV_PARAMS[d][5]);
-        p.i_min_a = f_of(CV_PARAMS[d][6]);
-        p.phi_min = f_of(CV_PARAMS[d][7]);
+        cascade_params p = params_of(d);
         if (cascade_ctrl_init(&ctrl[d], &p, i_a, g_w, g_sum_w, CV_K, CV_N_DG, f_of(CV_DT_S)) !=
             CASCADE_OK) {
             return 2;
