@@ -10,7 +10,7 @@ use importer::ffi::{FmuStatePtr, FMI2_TRUE};
 
 use super::instance::Inst;
 use super::status::{StatusFunc, LAST_SUCCESSFUL_TIME};
-use super::values::array;
+use super::values::{array, array_mut};
 
 impl Inst<'_> {
     // ----- lifecycle ---------------------------------------------------------------------------
@@ -120,13 +120,7 @@ impl Inst<'_> {
 
     /// `fmi2SerializeFMUstate` into `buf` with the given `size`; `buf` `None` passes NULL.
     pub fn serialize_into(&self, state: FmuStatePtr, buf: Option<&mut [u8]>, size: usize) -> i32 {
-        let p = match buf {
-            Some(b) => {
-                assert!(b.len() >= size, "buffer shorter than the size passed");
-                b.as_mut_ptr().cast::<c_char>()
-            }
-            None => ptr::null_mut(),
-        };
+        let p = array_mut(buf, size).cast::<c_char>();
         // SAFETY: `p` is NULL or `size` writable bytes.
         unsafe { (self.t.api.fmi2SerializeFMUstate)(self.c, state, p, size) }
     }
@@ -148,13 +142,7 @@ impl Inst<'_> {
 
     /// `fmi2DeSerializeFMUstate(c, bytes, size, state)`; `bytes` `None` passes NULL.
     pub fn deserialize(&self, bytes: Option<&[u8]>, size: usize, state: &mut FmuStatePtr) -> i32 {
-        let p = match bytes {
-            Some(b) => {
-                assert!(b.len() >= size, "buffer shorter than the size passed");
-                b.as_ptr().cast::<c_char>()
-            }
-            None => ptr::null(),
-        };
+        let p = array(bytes, size).cast::<c_char>();
         // SAFETY: `p` is NULL or `size` readable bytes; `state` as for `get_state`.
         unsafe { (self.t.api.fmi2DeSerializeFMUstate)(self.c, p, size, state) }
     }

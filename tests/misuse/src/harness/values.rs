@@ -18,7 +18,8 @@ pub(super) fn array<T>(p: Option<&[T]>, n: usize) -> *const T {
     }
 }
 
-fn array_mut<T>(p: Option<&mut [T]>, n: usize) -> *mut T {
+/// [`array`] for an output array.
+pub(super) fn array_mut<T>(p: Option<&mut [T]>, n: usize) -> *mut T {
     match p {
         Some(s) => {
             assert!(s.len() >= n, "array shorter than the count passed");
