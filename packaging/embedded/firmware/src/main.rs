@@ -23,6 +23,7 @@
 
 use controller::{Curves, DgLaw, DgState, Measurement, Output};
 
+mod params;
 mod rt;
 mod sh;
 
@@ -73,18 +74,7 @@ fn literals_exact() -> bool {
     let same = |v: &[f32], b: &[u32]| {
         v.len() == b.len() && v.iter().zip(b).all(|(x, y)| x.to_bits() == *y)
     };
-    let p = PARAMS.iter().flat_map(|p| {
-        [
-            p.v_pcc_v,
-            p.f_min_hz,
-            p.f_max_hz,
-            p.h_hz_per_pu,
-            p.s_base_va,
-            p.w_c_rad_s,
-            p.i_min_a,
-            p.phi_min,
-        ]
-    });
+    let p = PARAMS.iter().flat_map(params::param_floats);
     let p_ok = p
         .zip(PARAMS_BITS.iter().flatten())
         .all(|(x, y)| x.to_bits() == *y);

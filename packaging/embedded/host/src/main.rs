@@ -21,6 +21,9 @@ mod case;
 mod compare;
 mod instructions;
 mod panics;
+/// The field order of the parameters' bit patterns, shared with the firmware.
+#[path = "../../firmware/src/params.rs"]
+mod params;
 mod record;
 mod symbols;
 mod vector;

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 use crate::case::Case;
 use crate::list;
+use crate::params::param_floats;
 use crate::record::WORDS;
 
 /// Shortest literal that parses back to exactly `x` (Rust's `Debug` round-trips).
@@ -24,19 +25,6 @@ fn lit(x: f32) -> String {
 
 fn f32_params(cfg: &Config, i: usize) -> Params<f32> {
     cfg.params(i, false).convert::<f32>()
-}
-
-pub fn param_floats(p: &Params<f32>) -> [f32; 8] {
-    [
-        p.v_pcc_v,
-        p.f_min_hz,
-        p.f_max_hz,
-        p.h_hz_per_pu,
-        p.s_base_va,
-        p.w_c_rad_s,
-        p.i_min_a,
-        p.phi_min,
-    ]
 }
 
 pub fn gen(dir: &Path, case: &Case) -> Result<(), String> {
