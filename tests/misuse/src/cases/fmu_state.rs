@@ -71,6 +71,18 @@ fn on_reference(
     }
 }
 
+/// A case body on a fresh instance and a real serialised state (after 3 steps), where the FMU
+/// can serialise.
+fn on_serialised(
+    body: impl Fn(&Inst, &[u8]) -> Result<(), String> + 'static,
+) -> impl Fn(&Ctx) -> Result<(), String> + 'static {
+    when(serialisable, move |cx| {
+        let real = serialised_after(cx.t, 3)?;
+        let i = Inst::new(cx.t, "x")?;
+        body(&i, &real)
+    })
+}
+
 /// The time after `k` steps of `h`, accumulated as the runs do.
 fn accumulated(h: f64, k: usize) -> f64 {
     let mut t = 0.0;
@@ -417,9 +429,7 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
     v.push(case(
         "deserialize/random-bytes",
         "random buffers of 0..64 KiB bytes (and of the real size): fmi2Error with a message, no state created",
-        when(serialisable, |cx| {
-            let real = serialised_after(cx.t, 3)?;
-            let i = Inst::new(cx.t, "x")?;
+        on_serialised(|i, real| {
             let mut x = 0x9E37_79B9_7F4A_7C15u64;
             let mut sizes = vec![0, 1, 7, 8, 16, 63, 64, 1000, 1 << 16, real.len(), real.len() + 1];
             sizes.sort_unstable();
@@ -433,7 +443,7 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
                             x as u8
                         })
                         .collect();
-                    reject(&i, &buf[..size.min(buf.len())], &format!("{size} random bytes"))?;
+                    reject(i, &buf[..size.min(buf.len())], &format!("{size} random bytes"))?;
                 }
             }
             Ok(())
@@ -442,12 +452,10 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
     v.push(case(
         "deserialize/truncated",
         "every proper prefix of a real serialised state: fmi2Error with a message",
-        when(serialisable, |cx| {
-            let real = serialised_after(cx.t, 3)?;
-            let i = Inst::new(cx.t, "x")?;
+        on_serialised(|i, real| {
             for n in 0..real.len() {
                 reject(
-                    &i,
+                    i,
                     &real[..n],
                     &format!("the first {n} of {} bytes", real.len()),
                 )?;
@@ -458,14 +466,12 @@ fn serialisation(have_other: bool, v: &mut Vec<Case>) {
     v.push(case(
         "deserialize/one-byte-corrupted",
         "a real serialised state with any one byte changed (xor 0xFF, then xor 0x01): fmi2Error with a message",
-        when(serialisable, |cx| {
-            let real = serialised_after(cx.t, 3)?;
-            let i = Inst::new(cx.t, "x")?;
+        on_serialised(|i, real| {
             for mask in [0xFFu8, 0x01] {
                 for k in 0..real.len() {
-                    let mut b = real.clone();
+                    let mut b = real.to_vec();
                     b[k] ^= mask;
-                    reject(&i, &b, &format!("byte {k} xor {mask:#04x}"))?;
+                    reject(i, &b, &format!("byte {k} xor {mask:#04x}"))?;
                 }
             }
             Ok(())

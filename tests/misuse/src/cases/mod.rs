@@ -133,6 +133,18 @@ pub fn drive(inst: &Inst, state: State) -> Result<f64, String> {
     }
 }
 
+/// Drives a fresh instance into *stepComplete* and takes `n` more steps of the FMU's step size;
+/// returns the FMU time reached.
+pub fn stepped(inst: &Inst, n: usize) -> Result<f64, String> {
+    let h = inst.t.step;
+    let mut t = drive(inst, State::StepComplete)?;
+    for _ in 0..n {
+        inst.ok("fmi2DoStep", inst.do_step(t, h))?;
+        t += h;
+    }
+    Ok(t)
+}
+
 /// Reads every Real output and fails on a non-finite value: after a successful call a NaN or
 /// infinite output is a silently wrong number.
 pub fn outputs_finite(inst: &Inst, after: &str) -> Result<(), String> {
@@ -207,6 +219,16 @@ impl<'a, 'i> Tolerant<'a, 'i> {
         self.call(&what, |i| i.do_step(t, h))?;
         if self.refused.is_none() {
             outputs_finite(self.inst, &what)?;
+        }
+        Ok(())
+    }
+
+    /// `n` steps of `h` from `t0` ([`Tolerant::step`] each).
+    pub fn steps(&mut self, t0: f64, h: f64, n: usize) -> Result<(), String> {
+        let mut t = t0;
+        for _ in 0..n {
+            self.step(t, h)?;
+            t += h;
         }
         Ok(())
     }

@@ -10,7 +10,7 @@
 
 use model_description::Causality;
 
-use super::{case, drive, ensure, input_values, outputs_finite, Case, Tolerant};
+use super::{case, drive, ensure, input_values, outputs_finite, stepped, Case, Tolerant};
 use crate::harness::{Base, Inst, State, Target, DISCARD, ERROR, LAST_SUCCESSFUL_TIME, OK};
 
 /// The configurations worth stepping with extreme step sizes: the defaults, and each value of
@@ -83,11 +83,7 @@ pub fn cases(t: &Target, v: &mut Vec<Case>) {
                     flow.call("fmi2SetReal(inputs)", |i| i.set_real(&vrs, &xs))?;
                     flow.call("fmi2EnterInitializationMode", |i| i.enter())?;
                     flow.call("fmi2ExitInitializationMode", |i| i.exit())?;
-                    let mut time = 0.0;
-                    for _ in 0..3 {
-                        flow.step(time, h)?;
-                        time += h;
-                    }
+                    flow.steps(0.0, h, 3)?;
                     Ok(())
                 },
             ));
@@ -111,11 +107,7 @@ pub fn cases(t: &Target, v: &mut Vec<Case>) {
             "currentCommunicationPoint is not the FMU's time: fmi2Error with a message",
             move |cx| {
                 let i = Inst::new(cx.t, "step")?;
-                let mut t = drive(&i, State::StepComplete)?;
-                for _ in 0..3 {
-                    i.ok("fmi2DoStep", i.do_step(t, h))?;
-                    t += h;
-                }
+                let t = stepped(&i, 3)?;
                 let p = point(t, h);
                 i.expect(
                     &format!("fmi2DoStep(t = {p:?}, FMU at {t:?})"),
@@ -203,11 +195,7 @@ pub fn cases(t: &Target, v: &mut Vec<Case>) {
                 })?;
                 flow.call("fmi2EnterInitializationMode", |i| i.enter())?;
                 flow.call("fmi2ExitInitializationMode", |i| i.exit())?;
-                let mut t = start;
-                for _ in 0..3 {
-                    flow.step(t, h)?;
-                    t += h;
-                }
+                flow.steps(start, h, 3)?;
                 Ok(())
             },
         ));
@@ -230,11 +218,7 @@ pub fn cases(t: &Target, v: &mut Vec<Case>) {
         "fmi2GetRealStatus(fmi2LastSuccessfulTime) after steps: the time reached (or fmi2Discard with a message)",
         move |cx| {
             let i = Inst::logging(cx.t, "step")?;
-            let mut t = drive(&i, State::StepComplete)?;
-            for _ in 0..4 {
-                i.ok("fmi2DoStep", i.do_step(t, h))?;
-                t += h;
-            }
+            let t = stepped(&i, 4)?;
             let (s, last) = i.last_successful_time();
             if i.expect("fmi2GetRealStatus(fmi2LastSuccessfulTime)", s, &[OK, DISCARD])? == OK {
                 ensure!(last == t, "fmi2LastSuccessfulTime = {last:?}, the FMU is at {t:?}");
