@@ -6,7 +6,7 @@
 //! status **and** the logger: a non-OK status needs a message with that status (Discard: when
 //! `loggingOn` was true), and every logger call must carry the instance's environment and
 //! exact name, and no text of the importer (instance name, string values, categories) may be
-//! used as the printf format ([`crate::harness::check_records`]).
+//! used as the printf format ([`crate::harness::logger::check_records`]).
 
 mod api;
 mod fmu_state;
@@ -67,6 +67,33 @@ pub fn all(t: &Target, other: Option<&Target>) -> Vec<Case> {
 
 // ----- shared helpers ----------------------------------------------------------------------------
 
+/// A case that drives a fresh instance into `state` and requires `call` to be refused there:
+/// fmi2Error with a message.
+fn refused(
+    name: impl Into<String>,
+    spec: impl Into<String>,
+    state: State,
+    what: impl Into<String>,
+    call: impl Fn(&Inst) -> i32 + 'static,
+) -> Case {
+    let what = what.into();
+    case(name, spec, move |cx| {
+        let i = Inst::new(cx.t, "refused")?;
+        drive(&i, state)?;
+        i.expect(&what, call(&i), &[ERROR])?;
+        Ok(())
+    })
+}
+
+/// A case body that runs only where the FMU declares what it tests (`declared`, e.g. the
+/// capability flag); elsewhere there is nothing to check.
+fn when(
+    declared: fn(&Target) -> bool,
+    body: impl Fn(&Ctx) -> Result<(), String> + 'static,
+) -> impl Fn(&Ctx) -> Result<(), String> + 'static {
+    move |cx| if declared(cx.t) { body(cx) } else { Ok(()) }
+}
+
 /// A `Result` check with a message.
 macro_rules! ensure {
     ($cond:expr, $($fmt:tt)*) => {
@@ -104,6 +131,18 @@ pub fn drive(inst: &Inst, state: State) -> Result<f64, String> {
         }
         State::Instantiated | State::InitializationMode => unreachable!(),
     }
+}
+
+/// Drives a fresh instance into *stepComplete* and takes `n` more steps of the FMU's step size;
+/// returns the FMU time reached.
+pub fn stepped(inst: &Inst, n: usize) -> Result<f64, String> {
+    let h = inst.t.step;
+    let mut t = drive(inst, State::StepComplete)?;
+    for _ in 0..n {
+        inst.ok("fmi2DoStep", inst.do_step(t, h))?;
+        t += h;
+    }
+    Ok(t)
 }
 
 /// Reads every Real output and fails on a non-finite value: after a successful call a NaN or
@@ -180,6 +219,16 @@ impl<'a, 'i> Tolerant<'a, 'i> {
         self.call(&what, |i| i.do_step(t, h))?;
         if self.refused.is_none() {
             outputs_finite(self.inst, &what)?;
+        }
+        Ok(())
+    }
+
+    /// `n` steps of `h` from `t0` ([`Tolerant::step`] each).
+    pub fn steps(&mut self, t0: f64, h: f64, n: usize) -> Result<(), String> {
+        let mut t = t0;
+        for _ in 0..n {
+            self.step(t, h)?;
+            t += h;
         }
         Ok(())
     }
