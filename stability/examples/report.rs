@@ -1,6 +1,6 @@
 //! Prints and writes every number of the stability study:
 //! `cargo run --release -p stability --example report -- [OUT_DIR]`.
-use stability::sweep::SweepKind;
+use stability::root_locus::SweepKind;
 use stability::*;
 use std::path::PathBuf;
 

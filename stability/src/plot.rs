@@ -5,7 +5,7 @@
 use plotters::prelude::*;
 use std::path::Path;
 
-use crate::sweep::SweepResult;
+use crate::root_locus::SweepResult;
 use crate::Error;
 
 fn plot_err<E: std::fmt::Display>(e: E) -> Error {
@@ -75,8 +75,8 @@ pub fn root_locus_svg(res: &SweepResult, path: &Path, view: View) -> Result<(), 
     let root = SVGBackend::new(path, (900, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let what = match res.sweep {
-        crate::sweep::SweepKind::Load => "resistive load",
-        crate::sweep::SweepKind::Wc => "w_c",
+        crate::root_locus::SweepKind::Load => "resistive load",
+        crate::root_locus::SweepKind::Wc => "w_c",
     };
     let (first, last) = match (res.points.first(), res.points.last()) {
         (Some(a), Some(b)) => (a.value, b.value),

@@ -11,7 +11,7 @@ use crate::analysis::{analyse, AnalysisOptions, Model};
 use crate::configs::synthetic_string;
 use crate::extended::Extension;
 use crate::plot::{line_plot_svg, root_locus_svg, Line, View};
-use crate::sweep::{parse_scheme, run_sweep, SweepKind, SweepRequest, SweepResult};
+use crate::root_locus::{parse_scheme, run_sweep, SweepKind, SweepRequest, SweepResult};
 use crate::system::System;
 use crate::tradeoff::{
     case1_loads, extension_study, extension_time_domain, h_max, h_tradeoff, pf_tradeoff,

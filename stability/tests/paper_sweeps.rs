@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use stability::sweep::{run_sweep, SweepKind, SweepRequest};
+use stability::root_locus::{run_sweep, SweepKind, SweepRequest};
 use stability::timedomain::run_native;
 use stability::{analyse, AnalysisOptions, Error, Model, SchemeKind, System};
 
