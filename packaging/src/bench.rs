@@ -12,6 +12,7 @@ use controller::{Curves, DgLaw, FrontEndState, Measurement};
 use importer::master::Value as MValue;
 use network::emt::StepMethod;
 use network::{Branch, Circuit, Fidelity, Load, NetInputs, StringModel};
+use plot::{Corner, Guide, LineChart, Scale, Series};
 use serde_json::{json, Value};
 use sim::{Loop, Plant, Scenario, SchemeKind};
 use std::path::{Path, PathBuf};
@@ -773,83 +774,47 @@ fn machine() -> Value {
     })
 }
 
-/// Log-log plot of the network step cost against n, both fidelities, with a line ∝ n.
+/// Log-log plot of the network step cost against n (the `network` part of the bench's JSON),
+/// every fidelity, with a line ∝ n.
 pub fn scaling_plot(path: &Path, network: &Value) -> Result<(), String> {
-    use plotters::prelude::*;
-    let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
-    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    let mut lines: Vec<Series> = Vec::new();
+    let mut guides: Vec<Guide> = Vec::new();
     for s in network["strings"].as_array().into_iter().flatten() {
+        let name = s["fidelity"].as_str().unwrap_or("?").to_string();
         let pts: Vec<(f64, f64)> = STRING_LENGTHS
             .iter()
             .filter_map(|n| Some((*n as f64, s["ns_per_step"][n.to_string()].as_f64()?)))
             .collect();
-        series.push((s["fidelity"].as_str().unwrap_or("?").to_string(), pts));
-    }
-    let all: Vec<f64> = series
-        .iter()
-        .flat_map(|(_, p)| p.iter().map(|q| q.1))
-        .collect();
-    if all.is_empty() {
-        return Err("no network figures to plot".into());
-    }
-    let lo = all.iter().copied().fold(f64::INFINITY, f64::min) / 2.0;
-    let hi = all.iter().copied().fold(0.0, f64::max) * 2.0;
-    let root = SVGBackend::new(path, (760, 520)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "network step cost against string length (1/12800 s step)",
-            ("sans-serif", 18),
-        )
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d((2.0f64..1500.0).log_scale(), (lo..hi).log_scale())
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc("DGs in the string, n")
-        .y_desc("ns per step")
-        .x_label_formatter(&|x| format!("{x:.0}"))
-        .y_label_formatter(&|y| format!("{y:.0}"))
-        .draw()
-        .map_err(|e| err(&e))?;
-    let colours = [
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-    ];
-    for (k, (name, pts)) in series.iter().enumerate() {
-        let c = colours[k % colours.len()];
-        chart
-            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-            .map_err(|e| err(&e))?
-            .label(name.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
-        chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))
-            .map_err(|e| err(&e))?;
         // The linear-cost line through the n = 10 point.
         if let Some(&(n10, t10)) = pts.iter().find(|p| p.0 == 10.0) {
-            let line = [(3.0, t10 * 3.0 / n10), (1000.0, t10 * 100.0)];
-            let g = c.mix(0.4);
-            chart
-                .draw_series(DashedLineSeries::new(line, 6, 4, g.stroke_width(1)))
-                .map_err(|e| err(&e))?
-                .label(format!("{name}: ∝ n through n = 10"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], g.stroke_width(1))
-                });
+            guides.push(Guide {
+                line: lines.len(),
+                series: (
+                    format!("{name}: ∝ n through n = 10"),
+                    vec![(3.0, t10 * 3.0 / n10), (1000.0, t10 * 100.0)],
+                ),
+            });
         }
+        lines.push((name, pts));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))
+    if lines.iter().all(|l| l.1.is_empty()) {
+        return Err("no network figures to plot".into());
+    }
+    plot::lines_svg(
+        path,
+        &LineChart {
+            title: "network step cost against string length (1/12800 s step)",
+            x_label: "DGs in the string, n",
+            y_label: "ns per step",
+            x_scale: Scale::Log,
+            y_scale: Scale::Log,
+            x_range: Some((2.0, 1500.0)),
+            lines: &lines,
+            guides: &guides,
+            legend: Corner::UpperLeft,
+        },
+    )
+    .map_err(String::from)
 }
 
 /// Runs the benchmarks (see the module docs).

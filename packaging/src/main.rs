@@ -410,7 +410,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 &cfg, &sweep, from, to, steps, &model, &scheme, lossless,
             )?;
             if let Some(dir) = &out {
-                for p in stability::write_sweep(&res, dir)? {
+                for p in packaging::plots::stability::write_sweep(&res, dir)? {
                     if !json {
                         say!("{}", p.display());
                     }

@@ -239,7 +239,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
             &plant.cfg, sweep, None, None, 13, "paper", "optimal", true,
         )
         .map_err(|e| e.to_string())?;
-        stability::write_sweep(&res, &dir).map_err(|e| e.to_string())?;
+        crate::plots::stability::write_sweep(&res, &dir)?;
         let slow: Vec<String> = res
             .points
             .iter()
@@ -254,7 +254,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
             slow.join(" ")
         );
     }
-    stability::tradeoff_report(&plant.cfg, &dir, 1.0 / 12_800.0).map_err(|e| e.to_string())?;
+    crate::plots::stability::tradeoff_report(&plant.cfg, &dir, 1.0 / 12_800.0)?;
     say!(
         "  the h trade-off and the phase-rate term: {}/tradeoff.json",
         dir.display()

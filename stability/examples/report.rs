@@ -1,4 +1,5 @@
-//! Prints and writes every number of the stability study:
+//! Prints and writes every number of the stability study (the JSON; `cascade-fmu stability
+//! --out` and `demo` draw the figures):
 //! `cargo run --release -p stability --example report -- [OUT_DIR]`.
 use stability::root_locus::SweepKind;
 use stability::*;
@@ -23,7 +24,7 @@ fn main() -> Result<(), Error> {
                     if lossless { "lossless" } else { "configured" },
                     model.name()
                 ));
-                write_sweep(&res, &dir)?;
+                write_sweep_json(&res, &dir)?;
                 println!(
                     "sweep {} {} lossless={lossless}: all stable {}",
                     kind.name(),

@@ -17,8 +17,6 @@ pub enum Error {
     Request(String),
     /// Writing an output file failed.
     Io(String),
-    /// Drawing a plot failed.
-    Plot(String),
     /// The native simulation failed.
     Simulation(String),
 }
@@ -32,7 +30,6 @@ impl fmt::Display for Error {
             Error::Numerical(s) => write!(f, "numerics: {s}"),
             Error::Request(s) => write!(f, "request: {s}"),
             Error::Io(s) => write!(f, "i/o: {s}"),
-            Error::Plot(s) => write!(f, "plot: {s}"),
             Error::Simulation(s) => write!(f, "simulation: {s}"),
         }
     }

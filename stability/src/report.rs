@@ -1,5 +1,6 @@
-//! What the command line calls: the `stability` sweep with its files, the trade-off report,
-//! and the long-string timing.
+//! What the command line calls: the `stability` sweep and its JSON, the trade-off report
+//! and its JSON, and the long-string timing. The figures of both are drawn from these results
+//! by the command line (`packaging::plots::stability`), so this crate draws nothing.
 
 use design::Config;
 use network::Load;
@@ -10,7 +11,6 @@ use std::time::Instant;
 use crate::analysis::{analyse, AnalysisOptions, Model};
 use crate::configs::synthetic_string;
 use crate::extended::Extension;
-use crate::plot::{line_plot_svg, root_locus_svg, Line, View};
 use crate::root_locus::{parse_scheme, run_sweep, SweepKind, SweepRequest, SweepResult};
 use crate::system::System;
 use crate::tradeoff::{
@@ -56,19 +56,13 @@ fn json<T: Serialize>(v: &T) -> String {
     serde_json::to_string_pretty(v).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
 
-/// Writes a sweep's files into `dir` (created if missing): `stability_<sweep>.json`,
-/// `root_locus_<sweep>.svg` (every eigenvalue) and `root_locus_<sweep>_zoom.svg` (the slow
-/// modes near the origin). Returns their paths.
-pub fn write_sweep(res: &SweepResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
+/// Writes a sweep as `dir/stability_<sweep>.json` (`dir` created if missing); returns its
+/// path.
+pub fn write_sweep_json(res: &SweepResult, dir: &Path) -> Result<PathBuf, Error> {
     std::fs::create_dir_all(dir).map_err(|e| Error::Io(format!("{}: {e}", dir.display())))?;
-    let s = res.sweep.name();
-    let j = dir.join(format!("stability_{s}.json"));
+    let j = dir.join(format!("stability_{}.json", res.sweep.name()));
     write(&j, &res.to_json())?;
-    let a = dir.join(format!("root_locus_{s}.svg"));
-    root_locus_svg(res, &a, View::All)?;
-    let z = dir.join(format!("root_locus_{s}_zoom.svg"));
-    root_locus_svg(res, &z, View::Slow)?;
-    Ok(vec![j, a, z])
+    Ok(j)
 }
 
 /// Timing of one long string.
@@ -164,8 +158,7 @@ pub const RECOMMENDED: Extension = Extension {
     w_psi_rad_s: 10.0,
 };
 
-/// Computes the trade-off report for `cfg` and writes it into `dir`:
-/// `tradeoff.json`, `tradeoff_h.svg`, `tradeoff_pf.svg`, `tradeoff_extension.svg`.
+/// Computes the trade-off report for `cfg` and writes it into `dir` as `tradeoff.json`.
 /// `dt_s` is the time-domain runs' step (the paper's 1/12800 s is fine: they take seconds).
 pub fn tradeoff_report(cfg: &Config, dir: &Path, dt_s: f64) -> Result<TradeoffReport, Error> {
     std::fs::create_dir_all(dir).map_err(|e| Error::Io(format!("{}: {e}", dir.display())))?;
@@ -207,89 +200,5 @@ pub fn tradeoff_report(cfg: &Config, dir: &Path, dt_s: f64) -> Result<TradeoffRe
         extension_run,
     };
     write(&dir.join("tradeoff.json"), &json(&rep))?;
-    let h_lines = |t: &HTradeoff, tag: &str| -> Vec<Line> {
-        t.loads
-            .iter()
-            .enumerate()
-            .map(|(k, l)| {
-                (
-                    format!("{} ({tag})", l.name),
-                    t.rows
-                        .iter()
-                        .filter_map(|r| r.modes[k].time_constant_s.map(|tau| (r.h_hz_per_pu, tau)))
-                        .collect(),
-                )
-            })
-            .collect()
-    };
-    let mut lines = h_lines(&rep.h_lossless, "lossless");
-    lines.extend(h_lines(&rep.h_configured, "configured"));
-    line_plot_svg(
-        &dir.join("tradeoff_h.svg"),
-        &format!("Slowest phase mode against h (band allows h ≤ {hm:.3} Hz/p.u.)"),
-        "h (Hz per unit)",
-        "time constant (s)",
-        &lines,
-        true,
-    )?;
-    let pf_line = |t: &PfTradeoff, tag: &str| -> Line {
-        (
-            format!("1 kVA, {tag}"),
-            t.rows
-                .iter()
-                .filter_map(|r| r.mode.time_constant_s.map(|tau| (r.power_factor, tau)))
-                .collect(),
-        )
-    };
-    line_plot_svg(
-        &dir.join("tradeoff_pf.svg"),
-        "Slowest phase mode against the load's power factor (missing: no equilibrium)",
-        "power factor (lagging)",
-        "time constant (s)",
-        &[
-            pf_line(&rep.pf_lossless, "lossless filters"),
-            pf_line(&rep.pf_configured, "configured filters"),
-        ],
-        false,
-    )?;
-    let ext_lines = |s: &ExtensionStudy, tag: &str| -> Vec<Line> {
-        s.loads
-            .iter()
-            .enumerate()
-            .map(|(k, l)| {
-                let mut pts: Vec<(f64, f64)> = s.base[k]
-                    .time_constant_s
-                    .map(|t| vec![(0.0, t)])
-                    .unwrap_or_default();
-                pts.extend(
-                    s.rows
-                        .iter()
-                        .filter(|r| r.extension.k_p == 0.0)
-                        .filter_map(|r| {
-                            let m = &r.modes[k];
-                            if m.stable {
-                                m.time_constant_s.map(|t| (r.extension.k_psi, t))
-                            } else {
-                                None
-                            }
-                        }),
-                );
-                (format!("{} ({tag})", l.name), pts)
-            })
-            .collect()
-    };
-    let mut el = ext_lines(&rep.extension_lossless, "lossless");
-    el.extend(ext_lines(&rep.extension_configured, "configured"));
-    line_plot_svg(
-        &dir.join("tradeoff_extension.svg"),
-        &format!(
-            "Phase-rate term: slowest mode against k_psi (w_psi = {} rad/s; missing: unstable)",
-            RECOMMENDED.w_psi_rad_s
-        ),
-        "k_psi",
-        "time constant (s)",
-        &el,
-        true,
-    )?;
     Ok(rep)
 }

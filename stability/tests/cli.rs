@@ -3,11 +3,12 @@
 mod common;
 
 use common::*;
-use stability::{stability_command, write_sweep, Error, Model, SchemeKind, System};
+use stability::{stability_command, write_sweep_json, Error, Model, SchemeKind, System};
 
-/// `{"points": [{"value": X, "eigenvalues": [[re, im], ..]}, ..]}` and the plots.
+/// `{"points": [{"value": X, "eigenvalues": [[re, im], ..]}, ..]}` (the root-locus figures
+/// drawn from it: `packaging/tests/stability_figures.rs`).
 #[test]
-fn sweep_json_and_plots() {
+fn sweep_json() {
     let dir = std::env::temp_dir().join(format!("stability-cli-{}", std::process::id()));
     for (sweep, from, to) in [
         ("load", 18.0, 6.0),
@@ -19,13 +20,15 @@ fn sweep_json_and_plots() {
     ] {
         let res =
             stability_command(&paper(), sweep, None, None, 5, "full", "optimal", true).unwrap();
-        let files = write_sweep(&res, &dir).unwrap();
-        assert_eq!(files.len(), 3);
-        for f in &files {
-            assert!(std::fs::metadata(f).unwrap().len() > 500, "{}", f.display());
-        }
+        let file = write_sweep_json(&res, &dir).unwrap();
+        assert_eq!(file, dir.join(format!("stability_{sweep}.json")));
+        assert!(
+            std::fs::metadata(&file).unwrap().len() > 500,
+            "{}",
+            file.display()
+        );
         let v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&files[0]).unwrap()).unwrap();
+            serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
         assert_eq!(v["sweep"], sweep);
         assert_eq!(v["model"], "full");
         let pts = v["points"].as_array().unwrap();
@@ -39,8 +42,6 @@ fn sweep_json_and_plots() {
             assert!(p["slowest"]["time_constant_s"].as_f64().unwrap() > 0.0);
             assert_eq!(p["stable"], true);
         }
-        let svg = std::fs::read_to_string(&files[2]).unwrap();
-        assert!(svg.starts_with("<svg") && svg.contains("Root locus"));
     }
     // Points without an equilibrium stay in the output, with the reason.
     let res = stability_command(
@@ -57,7 +58,7 @@ fn sweep_json_and_plots() {
     let v: serde_json::Value = serde_json::from_str(&res.to_json()).unwrap();
     assert_eq!(v["points"][0]["eigenvalues"].as_array().unwrap().len(), 0);
     assert!(v["points"][0]["error"].as_str().unwrap().contains("fold"));
-    write_sweep(&res, &dir).unwrap();
+    write_sweep_json(&res, &dir).unwrap();
     std::fs::remove_dir_all(&dir).ok();
 }
 
