@@ -3,7 +3,6 @@
 
 use controller::{Curves, DgLaw, Measurement};
 use design::Config;
-use std::fmt::Write as _;
 
 /// Runs DG `dg` (1-based) over `csv` (header `t_s,I_a,P_w,Q_var`, one row per step; row k
 /// is what the controller measures over `[t_k, t_k+1]`) and returns the output CSV: the law's
@@ -56,8 +55,22 @@ pub fn replay(cfg: &Config, dg: usize, proportional: bool, csv: &str) -> Result<
     let curves = Curves::new(&flat.0, &flat.1, &flat.2).map_err(|e| format!("{e:?}"))?;
     let mut law = DgLaw::new(cfg.params(dg - 1, proportional), dt).map_err(|e| format!("{e:?}"))?;
     let mut st = law.initial_state(&curves, 0.0);
-    let mut out =
-        String::from("t_s,f_hz,omega_rad_s,theta_rad,v_ref_rms_v,v_ref_v,phi,p_f_w,q_f_w,flags\n");
+    let mut out = String::new();
+    sim::csv::push_record(
+        &mut out,
+        [
+            "t_s",
+            "f_hz",
+            "omega_rad_s",
+            "theta_rad",
+            "v_ref_rms_v",
+            "v_ref_v",
+            "phi",
+            "p_f_w",
+            "q_f_w",
+            "flags",
+        ],
+    );
     for (k, r) in rows.iter().enumerate() {
         let h = rows.get(k + 1).map_or(dt, |next| next[0] - r[0]);
         if h != law.dt_s() {
@@ -72,9 +85,7 @@ pub fn replay(cfg: &Config, dg: usize, proportional: bool, csv: &str) -> Result<
                 q_var: r[3],
             },
         );
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{}",
+        let outputs = [
             r[0] + h,
             o.f_hz,
             o.omega_rad_s,
@@ -84,7 +95,13 @@ pub fn replay(cfg: &Config, dg: usize, proportional: bool, csv: &str) -> Result<
             o.phi,
             o.p_f_w,
             o.q_f_w,
-            o.flags.0
+        ];
+        sim::csv::push_record(
+            &mut out,
+            outputs
+                .iter()
+                .map(|x| x.to_string())
+                .chain([o.flags.0.to_string()]),
         );
     }
     Ok(out)

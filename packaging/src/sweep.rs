@@ -359,14 +359,6 @@ pub fn run_all(
     Ok(rows)
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
 fn num(x: f64) -> String {
     if x.is_finite() {
         format!("{x}")
@@ -407,21 +399,21 @@ pub fn columns(n: usize) -> Vec<String> {
 }
 
 /// The tidy table: one row per scenario, numbers in shortest round-trip form (an empty field:
-/// not available).
+/// not available), written with [`sim::csv`].
 pub fn to_csv(rows: &[Row], n: usize) -> String {
-    let mut s = columns(n).join(",");
-    s.push('\n');
+    let mut s = String::new();
+    sim::csv::push_record(&mut s, columns(n));
     for r in rows {
         let m = &r.summary;
         let f_mean = m.f.iter().sum::<f64>() / m.f.len().max(1) as f64;
         let mut v = vec![
             r.index.to_string(),
-            csv_field(&r.load),
+            r.load.clone(),
             num(r.r_ohm),
             num(r.l_h),
             num(r.h),
             num(r.w_c),
-            csv_field(&r.costs),
+            r.costs.clone(),
             num(m.t_end),
             num(m.p_load),
             num(m.q_load),
@@ -437,8 +429,7 @@ pub fn to_csv(rows: &[Row], n: usize) -> String {
         for per in [&m.f, &m.p, &m.q, &m.phi] {
             v.extend(per.iter().map(|&x| num(x)));
         }
-        s.push_str(&v.join(","));
-        s.push('\n');
+        sim::csv::push_record(&mut s, v);
     }
     s
 }

@@ -4,6 +4,7 @@
 //! physics directly, in the order of a Gauss–Seidel co-simulation master with the
 //! controllers first; the FMU co-simulation of the same system must give the same numbers.
 
+pub mod csv;
 pub mod native;
 pub mod scenario;
 pub mod summary;

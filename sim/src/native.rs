@@ -94,12 +94,10 @@ impl Trace {
     }
 
     pub fn to_csv(&self) -> String {
-        let mut s = self.names.join(",");
-        s.push('\n');
+        let mut s = String::new();
+        crate::csv::push_record(&mut s, &self.names);
         for r in &self.rows {
-            let line: Vec<String> = r.iter().map(|x| format!("{x}")).collect();
-            s.push_str(&line.join(","));
-            s.push('\n');
+            crate::csv::push_record(&mut s, r.iter().map(|x| format!("{x}")));
         }
         s
     }
