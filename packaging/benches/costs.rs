@@ -75,7 +75,7 @@ fn network_step(c: &mut Criterion) {
 fn fmu_calls(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
     let fmus = dir.path().join("fmus");
-    packaging::fmu::build_all(&paper(), &fmus).unwrap();
+    cascade_package::fmu::build_all(&paper(), &fmus).unwrap();
     let (loops, reference) = call_loops(&fmus, dir.path()).unwrap();
     let mut g = c.benchmark_group("fmi2DoStep + fmi2GetReal");
     for (name, mut l) in loops {

@@ -237,7 +237,7 @@ pub fn build_dahlquist(dir: &Path) -> Result<PathBuf, String> {
         return Err(format!("`{cc}` could not build the reference FMU"));
     }
     let bytes = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
-    let zip = crate::fmu::zip_bytes(vec![
+    let zip = cascade_package::fmu::zip_bytes(vec![
         (
             "modelDescription.xml".into(),
             DAHLQUIST_XML.as_bytes().to_vec(),

@@ -1,16 +1,18 @@
-//! The library behind the `cascade-fmu` command line: FMU archives ([`fmu`]), co-simulation
-//! of the packaged FMUs ([`cosim`]), native runs and the demo ([`simulate`]), figures
-//! ([`plots`]), replaying measurements through one DG's law ([`replay`]) and grids of
-//! scenarios run in parallel ([`sweep`]).
+//! The library behind the `cascade-fmu` command line (whose subcommands are `src/commands/`):
+//! co-simulation of the packaged FMUs ([`cosim`]), native runs and the demo ([`simulate`]),
+//! figures ([`plots`]), replaying measurements through one DG's law ([`replay`]), grids of
+//! scenarios run in parallel ([`sweep`]) and the measured costs ([`bench`]). The FMU and SSP
+//! writers are the `cascade-package` crate.
 
 pub mod bench;
 pub mod cosim;
-pub mod fmu;
 pub mod plots;
 pub mod replay;
 pub mod simulate;
-pub mod ssp;
 pub mod sweep;
+
+/// The FMU writers of `cascade-package`, under the path `simulate` and `cosim` use.
+pub use cascade_package::fmu;
 
 /// Writes one line to standard output; a closed pipe (`cascade-fmu … | head`) ends the
 /// program quietly with status 0 instead of a panic.

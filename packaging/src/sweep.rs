@@ -600,7 +600,7 @@ pub fn write(
     std::fs::create_dir_all(&tables_dir)
         .map_err(|e| format!("cannot create {}: {e}", tables_dir.display()))?;
     for (p, bytes) in &files {
-        crate::fmu::write_atomically(p, bytes)?;
+        cascade_package::fmu::write_atomically(p, bytes)?;
     }
     let mut written: Vec<PathBuf> = files.into_iter().map(|(p, _)| p).collect();
     if let Some(rows) = rows {

@@ -140,7 +140,7 @@ fn entries(fmu: &Path) -> Vec<(String, Vec<u8>)> {
 }
 
 fn rezip(e: Vec<(String, Vec<u8>)>) -> Vec<u8> {
-    packaging::fmu::zip_bytes(e).unwrap()
+    cascade_package::fmu::zip_bytes(e).unwrap()
 }
 
 /// A folder with the paper's CascadedNetwork.fmu and the given DgController.fmu bytes.

@@ -166,7 +166,7 @@ mod tests {
     use super::*;
 
     fn paper_ssd() -> String {
-        let cfg = Config::from_toml_str(crate::simulate::PAPER_CONFIG).unwrap();
+        let cfg = Config::from_toml_str(include_str!("../../examples/paper.toml")).unwrap();
         let ctrl =
             dg_controller::model_description(&dg_controller::ControllerDefaults::from_config(&cfg))
                 .unwrap();

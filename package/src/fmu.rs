@@ -105,7 +105,6 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
     })
 }
 
-/// The entries of `DgController.fmu` for a configuration and a binary.
 /// `documentation/index.html` of DgController.fmu: every variable of its table.
 pub fn dg_controller_doc(cfg: &Config) -> Result<String, String> {
     let defaults = ControllerDefaults::from_config(cfg);
@@ -122,6 +121,7 @@ pub fn dg_controller_doc(cfg: &Config) -> Result<String, String> {
     ))
 }
 
+/// The entries of `DgController.fmu` for a configuration and a binary.
 pub fn dg_controller_entries(cfg: &Config, so: &[u8]) -> Result<Vec<(String, Vec<u8>)>, String> {
     let table = cfg.table().map_err(|e| e.to_string())?;
     let defaults = ControllerDefaults::from_config(cfg);
@@ -143,7 +143,6 @@ pub fn dg_controller_entries(cfg: &Config, so: &[u8]) -> Result<Vec<(String, Vec
     ])
 }
 
-/// The entries of `CascadedNetwork.fmu`.
 /// `documentation/index.html` of CascadedNetwork.fmu.
 pub fn cascaded_network_doc(cfg: &Config) -> Result<String, String> {
     let d = cascaded_network::NetworkDefaults::from_config(cfg)?;
@@ -160,6 +159,7 @@ pub fn cascaded_network_doc(cfg: &Config) -> Result<String, String> {
     ))
 }
 
+/// The entries of `CascadedNetwork.fmu` for a configuration and a binary.
 pub fn cascaded_network_entries(cfg: &Config, so: &[u8]) -> Result<Vec<(String, Vec<u8>)>, String> {
     let d = cascaded_network::NetworkDefaults::from_config(cfg)?;
     let md = cascaded_network::model_description(&d)?;
@@ -203,7 +203,7 @@ pub fn system_json(cfg: &Config) -> String {
         "instances": instances,
         "connections": connections,
         "algorithm": "gauss-seidel, instances in the order listed",
-        "step_size_s": 1.0 / 12_800.0,
+        "step_size_s": controller::SAMPLE_PERIOD_S,
     });
     serde_json::to_string_pretty(&v).expect("serialisable") + "\n"
 }
