@@ -1,0 +1,22 @@
+//! `cascade-fmu build`: both FMUs, `system.json` and `microgrid.ssp` for a configuration.
+
+use super::{load_config, Failure};
+use cascade_package::fmu;
+use packaging::say;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[arg(long)]
+    config: PathBuf,
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let cfg = load_config(&a.config)?;
+    for p in fmu::build_all(&cfg, &a.out)? {
+        say!("{}", p.display());
+    }
+    Ok(())
+}
