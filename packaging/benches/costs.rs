@@ -23,7 +23,7 @@ fn law<R: Real>(c: &mut Criterion, name: &str) {
     let curves = Curves::new(&x, &g, &s).unwrap();
     let law = DgLaw::new(
         cfg.params(1, false).convert::<R>(),
-        R::from_f64(1.0 / 12_800.0),
+        R::from_f64(controller::SAMPLE_PERIOD_S),
     )
     .unwrap();
     let mut st = law.initial_state(&curves, R::ZERO);
@@ -64,7 +64,8 @@ fn network_step(c: &mut Criterion) {
             };
             g.bench_with_input(BenchmarkId::new(fid.name(), n), &n, |b, _| {
                 b.iter(|| {
-                    m.step(1.0 / 12_800.0, black_box(&inp)).unwrap();
+                    m.step(controller::SAMPLE_PERIOD_S, black_box(&inp))
+                        .unwrap();
                 })
             });
         }
@@ -93,7 +94,7 @@ fn fmu_calls(c: &mut Criterion) {
     let mut g = c.benchmark_group("Case 1, 50 ms");
     g.sample_size(10);
     for fid in [Fidelity::Phasor, Fidelity::Emt] {
-        let sc = case1(1.0 / 12_800.0, 0.05).unwrap();
+        let sc = case1(controller::SAMPLE_PERIOD_S, 0.05).unwrap();
         let steps = 640;
         g.bench_function(format!("co-simulation {}", fid.name()), |b| {
             b.iter_batched(

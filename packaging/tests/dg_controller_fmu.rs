@@ -29,7 +29,7 @@ fn case1_matches_native_controller_bitwise() {
     let cfg = paper_config();
     let table = cfg.table().unwrap();
     let fmu = open();
-    let dt = 1.0 / 12_800.0;
+    let dt = controller::SAMPLE_PERIOD_S;
     let inputs: Vec<u32> = ["I", "P", "Q"]
         .iter()
         .map(|n| fmu.real_vr(n).unwrap())

@@ -7,7 +7,7 @@ mod common;
 
 use importer::{Fmu, Instance, Status};
 
-const DT: f64 = 1.0 / 12_800.0;
+const DT: f64 = controller::SAMPLE_PERIOD_S;
 
 fn fmu(name: &str) -> Fmu {
     Fmu::open(common::paper_fmus().join(name)).unwrap()

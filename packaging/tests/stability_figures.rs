@@ -3,6 +3,7 @@
 //! equilibrium. The JSON's contents are checked in `stability/tests/cli.rs`.
 
 use packaging::plots::stability::write_sweep;
+use stability::{Model, SweepKind};
 
 fn paper() -> design::Config {
     design::Config::from_toml_str(packaging::simulate::PAPER_CONFIG).unwrap()
@@ -34,17 +35,9 @@ fn sweep_json_and_plots() {
         assert!(svg.starts_with("<svg") && svg.contains("Root locus"));
     }
     // A point without an equilibrium has no eigenvalues to draw: the files are still written.
-    let res = stability::stability_command(
-        &paper(),
-        "load",
-        Some(12.0),
-        Some(12.0),
-        1,
-        "paper",
-        "optimal",
-        false,
-    )
-    .unwrap();
+    let mut req = stability::SweepRequest::paper(SweepKind::Load, Model::Paper, 1);
+    (req.from, req.to) = (12.0, 12.0);
+    let res = stability::run_sweep(&paper(), &req).unwrap();
     assert!(res.points[0].eigenvalues.is_empty());
     assert_eq!(write_sweep(&res, dir.path()).unwrap().len(), 3);
 }

@@ -154,16 +154,10 @@ pub fn lines_svg(path: &Path, fig: &LineChart<'_>) -> Result<(), Error> {
         width: GUIDE_PX,
         marks: Marks::Dashed,
     }));
-    let root = SVGBackend::new(path, CHART_SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    chart::draw(
-        &root,
-        &Frame {
-            caption: fig.title,
-            caption_px: TITLE_PX,
-            margin: 15,
-            x_label_area: 45,
-        },
+    single_chart(
+        path,
+        CHART_SIZE,
+        fig.title,
         &Axes {
             x_label: fig.x_label,
             y_label: fig.y_label,
@@ -173,9 +167,29 @@ pub fn lines_svg(path: &Path, fig: &LineChart<'_>) -> Result<(), Error> {
             y,
         },
         &layers,
-        Some(fig.legend),
+        fig.legend,
     )
-    .map_err(err)?;
+}
+
+/// Writes one chart filling a canvas of `size` to `path`, `title` above it.
+fn single_chart(
+    path: &Path,
+    size: (u32, u32),
+    title: &str,
+    axes: &Axes<'_>,
+    layers: &[Layer<'_>],
+    legend: Corner,
+) -> Result<(), Error> {
+    let err = |e: String| Error::at(path, e);
+    let root = SVGBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let frame = Frame {
+        caption: title,
+        caption_px: TITLE_PX,
+        margin: 15,
+        x_label_area: 45,
+    };
+    chart::draw(&root, &frame, axes, layers, Some(legend)).map_err(err)?;
     root.present().map_err(|e| err(e.to_string()))
 }
 
@@ -227,7 +241,6 @@ fn locus_bounds(pts: &[(f64, f64)], view: View) -> Option<(f64, f64, f64, f64)> 
 
 /// Writes a root locus to `path`.
 pub fn root_locus_svg(path: &Path, fig: &RootLocus<'_>) -> Result<(), Error> {
-    let err = |e: String| Error::at(path, e);
     let all: Vec<(f64, f64)> = fig
         .steps
         .iter()
@@ -250,16 +263,10 @@ pub fn root_locus_svg(path: &Path, fig: &RootLocus<'_>) -> Result<(), Error> {
         width: LINE_PX,
         marks: Marks::Crosses,
     }));
-    let root = SVGBackend::new(path, LOCUS_SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    chart::draw(
-        &root,
-        &Frame {
-            caption: fig.title,
-            caption_px: TITLE_PX,
-            margin: 15,
-            x_label_area: 45,
-        },
+    single_chart(
+        path,
+        LOCUS_SIZE,
+        fig.title,
         &Axes {
             x_label: "Re λ (1/s)",
             y_label: "Im λ (rad/s)",
@@ -269,10 +276,8 @@ pub fn root_locus_svg(path: &Path, fig: &RootLocus<'_>) -> Result<(), Error> {
             y: (y0, y1),
         },
         &layers,
-        Some(Corner::UpperLeft),
+        Corner::UpperLeft,
     )
-    .map_err(err)?;
-    root.present().map_err(|e| err(e.to_string()))
 }
 
 #[cfg(test)]

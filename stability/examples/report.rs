@@ -49,7 +49,7 @@ fn main() -> Result<(), Error> {
         }
     }
     let t = std::time::Instant::now();
-    let rep = tradeoff_report(&cfg, &out, 1.0 / 12800.0)?;
+    let rep = tradeoff_report(&cfg, &out, controller::SAMPLE_PERIOD_S)?;
     println!(
         "trade-off report in {:?}: {}",
         t.elapsed(),

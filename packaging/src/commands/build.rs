@@ -3,15 +3,8 @@
 use super::{load_config, Failure};
 use cascade_package::fmu;
 use packaging::say;
-use std::path::PathBuf;
 
-#[derive(clap::Args)]
-pub struct Args {
-    #[arg(long)]
-    config: PathBuf,
-    #[arg(long)]
-    out: PathBuf,
-}
+pub use super::ConfigAndOut as Args;
 
 pub fn run(a: Args) -> Result<(), Failure> {
     let cfg = load_config(&a.config)?;

@@ -4,7 +4,7 @@
 
 use clap::Subcommand;
 use design::Config;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 pub mod bench;
 pub mod build;
@@ -75,6 +75,16 @@ impl<E: std::fmt::Display> From<E> for Failure {
     fn from(e: E) -> Self {
         Failure(e.to_string())
     }
+}
+
+// `--config FILE --out DIR`: the arguments of `build` and `docs` (no doc comment: it would
+// become their help text).
+#[derive(clap::Args)]
+pub struct ConfigAndOut {
+    #[arg(long)]
+    pub config: PathBuf,
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// The configuration in `path`; a failure names the file.
