@@ -1,6 +1,7 @@
-//! Prints and writes every number of the stability study:
+//! Prints and writes every number of the stability study (the JSON; `cascade-fmu stability
+//! --out` and `demo` draw the figures):
 //! `cargo run --release -p stability --example report -- [OUT_DIR]`.
-use stability::sweep::SweepKind;
+use stability::root_locus::SweepKind;
 use stability::*;
 use std::path::PathBuf;
 
@@ -23,7 +24,7 @@ fn main() -> Result<(), Error> {
                     if lossless { "lossless" } else { "configured" },
                     model.name()
                 ));
-                write_sweep(&res, &dir)?;
+                write_sweep_json(&res, &dir)?;
                 println!(
                     "sweep {} {} lossless={lossless}: all stable {}",
                     kind.name(),
@@ -48,7 +49,7 @@ fn main() -> Result<(), Error> {
         }
     }
     let t = std::time::Instant::now();
-    let rep = tradeoff_report(&cfg, &out, 1.0 / 12800.0)?;
+    let rep = tradeoff_report(&cfg, &out, controller::SAMPLE_PERIOD_S)?;
     println!(
         "trade-off report in {:?}: {}",
         t.elapsed(),
