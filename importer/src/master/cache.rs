@@ -1,0 +1,76 @@
+//! The read cache: the Real outputs of a source that feed any connection are read with one
+//! `fmi2GetReal` and reused until the source changes; transfers read through it and write
+//! their destination's inputs.
+
+use super::error::Result;
+use super::plan::Buf;
+use super::System;
+
+/// The Real outputs of one instance that feed any connection, read with one `fmi2GetReal`
+/// and reused by every transfer from it until the instance changes: the master invalidates it
+/// at every `fmi2Set*` and `fmi2DoStep` on the instance, and at the start of each step and of
+/// the initial propagation (so nothing done between steps can make it stale).
+#[derive(Default)]
+pub(super) struct ReadCache {
+    pub(super) vrs: Vec<u32>,
+    pub(super) values: Vec<f64>,
+    pub(super) fresh: std::cell::Cell<bool>,
+}
+
+impl System {
+    /// The outputs of `node` may change (an input set, a step): its cached reads are stale.
+    pub(super) fn touched(&self, node: usize) {
+        if let Some(c) = self.read_cache.get(node) {
+            c.fresh.set(false);
+        }
+    }
+
+    /// Every cached read is stale (at the start of a step or of the initial propagation).
+    pub(super) fn forget_reads(&self) {
+        for c in &self.read_cache {
+            c.fresh.set(false);
+        }
+    }
+
+    pub(super) fn read_transfer(&mut self, i: usize) -> Result<()> {
+        let t = &mut self.transfers[i];
+        let inst = &self.nodes[t.src].instance;
+        let r = match &mut t.buf {
+            Buf::Real(b) => {
+                let cache = &mut self.read_cache[t.src];
+                let r = if cache.fresh.get() {
+                    Ok(crate::Status::Ok)
+                } else {
+                    let r = inst.get_real_into(&cache.vrs, &mut cache.values);
+                    cache.fresh.set(r.is_ok());
+                    r
+                };
+                for (slot, &p) in b.iter_mut().zip(&t.at) {
+                    *slot = cache.values[p];
+                }
+                r
+            }
+            Buf::Integer(b) => inst.get_integer_into(&t.src_vrs, b),
+            Buf::Boolean(b) => inst.get_boolean(&t.src_vrs).map(|v| {
+                b.copy_from_slice(&v);
+                crate::Status::Ok
+            }),
+        };
+        let src = t.src;
+        r.map(|_| ())
+            .map_err(|e| self.fmi(src, "reading connected outputs", e))
+    }
+
+    pub(super) fn write_transfer(&self, i: usize) -> Result<()> {
+        let t = &self.transfers[i];
+        self.touched(t.dst);
+        let inst = &self.nodes[t.dst].instance;
+        let r = match &t.buf {
+            Buf::Real(b) => inst.set_real(&t.dst_vrs, b),
+            Buf::Integer(b) => inst.set_integer(&t.dst_vrs, b),
+            Buf::Boolean(b) => inst.set_boolean(&t.dst_vrs, b),
+        };
+        r.map(|_| ())
+            .map_err(|e| self.fmi(t.dst, "setting connected inputs", e))
+    }
+}
