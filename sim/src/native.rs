@@ -1,7 +1,11 @@
 //! The native closed-loop simulation: n controller laws and the network, in one process,
 //! in the same order a Gauss–Seidel co-simulation master runs the FMUs (controllers first,
-//! then the network), so that both give the same numbers.
+//! then the network), so that both give the same numbers. [`Loop`] is the native
+//! [`Stepper`]; with a [`Law`] other than the core law it runs, e.g., the stability
+//! analysis' extended law in the same loop.
 
+use crate::driver::{Snapshot, Stepper};
+use crate::law::Law;
 use crate::scenario::Scenario;
 use controller::{Curves, DgLaw, DgState, FrontEndState, Measurement, Output};
 use design::{Config, DispatchTable};
@@ -80,57 +84,15 @@ impl Plant {
     }
 }
 
-/// A recorded time series: one row per sample, columns named.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Trace {
-    pub names: Vec<String>,
-    pub rows: Vec<Vec<f64>>,
-}
-
-impl Trace {
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let k = self.names.iter().position(|n| n == name)?;
-        Some(self.rows.iter().map(|r| r[k]).collect())
-    }
-
-    pub fn to_csv(&self) -> String {
-        let mut s = self.names.join(",");
-        s.push('\n');
-        for r in &self.rows {
-            let line: Vec<String> = r.iter().map(|x| format!("{x}")).collect();
-            s.push_str(&line.join(","));
-            s.push('\n');
-        }
-        s
-    }
-}
-
-/// What every DG and the network show at one instant.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Snapshot {
-    pub t_s: f64,
-    pub out: Vec<Output<f64>>,
-    /// Per DG active and reactive power at its terminals (EMT: from a SOGI meter), W, var.
-    pub p_w: Vec<f64>,
-    pub q_var: Vec<f64>,
-    /// String current RMS (EMT: from the meter), A.
-    pub i_rms_a: f64,
-    /// Load power, W and var (EMT: from the meter at the PCC).
-    pub p_load_w: f64,
-    pub q_load_var: f64,
-    /// Instantaneous string current and PCC voltage (EMT) or RMS PCC voltage (phasor).
-    pub i_inst_a: f64,
-    pub v_pcc_v: f64,
-}
-
-/// The closed loop, advanced one communication step at a time.
-pub struct Loop<'a> {
+/// The closed loop, advanced one communication step at a time, each DG running a law `L`
+/// (by default the core law).
+pub struct Loop<'a, L: Law = DgLaw<f64>> {
     plant: &'a Plant,
     scenario: &'a Scenario,
     fidelity: Fidelity,
-    laws: Vec<DgLaw<f64>>,
+    laws: Vec<L>,
     curves: Curves<'a, f64>,
-    states: Vec<DgState<f64>>,
+    states: Vec<L::State>,
     front: Vec<FrontEndState<f64>>,
     net: StringModel,
     /// Network outputs seen by the controllers at the present time.
@@ -147,6 +109,8 @@ pub struct Loop<'a> {
 }
 
 impl<'a> Loop<'a> {
+    /// The loop of the core law of `scheme`, evaluating the dispatch curves `flat`
+    /// ([`design::DispatchTable::flat`] of the plant's table).
     pub fn new(
         plant: &'a Plant,
         scenario: &'a Scenario,
@@ -154,10 +118,23 @@ impl<'a> Loop<'a> {
         scheme: SchemeKind,
         fidelity: Fidelity,
     ) -> Result<Loop<'a>, String> {
+        let laws = plant.laws(scheme, scenario.run.dt_s)?;
+        let curves = Curves::new(&flat.0, &flat.1, &flat.2).map_err(|e| format!("{e:?}"))?;
+        Loop::with_laws(plant, scenario, curves, laws, fidelity)
+    }
+}
+
+impl<'a, L: Law> Loop<'a, L> {
+    /// The loop of the laws `laws` (one per DG, each for the step `scenario.run.dt_s`).
+    pub fn with_laws(
+        plant: &'a Plant,
+        scenario: &'a Scenario,
+        curves: Curves<'a, f64>,
+        laws: Vec<L>,
+        fidelity: Fidelity,
+    ) -> Result<Loop<'a, L>, String> {
         let n = plant.n();
         let dt = scenario.run.dt_s;
-        let laws = plant.laws(scheme, dt)?;
-        let curves = Curves::new(&flat.0, &flat.1, &flat.2).map_err(|e| format!("{e:?}"))?;
         let theta0 = scenario
             .run
             .theta0_turns
@@ -169,7 +146,7 @@ impl<'a> Loop<'a> {
                 theta0.len()
             ));
         }
-        let states: Vec<DgState<f64>> = laws
+        let states: Vec<L::State> = laws
             .iter()
             .zip(&theta0)
             .map(|(l, &t)| l.initial_state(&curves, t))
@@ -195,17 +172,7 @@ impl<'a> Loop<'a> {
             inst_i: 0.0,
             step: 0,
             dt,
-            last: Snapshot {
-                t_s: 0.0,
-                out: Vec::new(),
-                p_w: vec![0.0; n],
-                q_var: vec![0.0; n],
-                i_rms_a: 0.0,
-                p_load_w: 0.0,
-                q_load_var: 0.0,
-                i_inst_a: 0.0,
-                v_pcc_v: 0.0,
-            },
+            last: Snapshot::zeros(n),
             outs: Vec::with_capacity(n),
             net_in: std::array::from_fn(|_| Vec::with_capacity(n)),
         };
@@ -225,12 +192,18 @@ impl<'a> Loop<'a> {
         &self.last
     }
 
-    pub fn states(&self) -> &[DgState<f64>] {
+    /// Each DG's law state.
+    pub fn states(&self) -> &[L::State] {
         &self.states
     }
 
-    pub fn states_mut(&mut self) -> &mut [DgState<f64>] {
+    pub fn states_mut(&mut self) -> &mut [L::State] {
         &mut self.states
+    }
+
+    /// DG `i`'s core law state.
+    pub fn core_state(&self, i: usize) -> &DgState<f64> {
+        L::core_state(&self.states[i])
     }
 
     /// Evaluates (phasor) or advances over `[t − dt, t]` (when `dt` is given) the network
@@ -316,5 +289,15 @@ impl<'a> Loop<'a> {
         let r = self.network(t, &outs, Some(self.dt));
         self.outs = outs;
         r
+    }
+}
+
+impl<L: Law> Stepper for Loop<'_, L> {
+    fn advance(&mut self) -> Result<(), String> {
+        Loop::advance(self)
+    }
+
+    fn snapshot(&mut self) -> Result<&Snapshot, String> {
+        Ok(&self.last)
     }
 }

@@ -39,7 +39,7 @@ pub struct RunSpec {
 }
 
 fn default_dt() -> f64 {
-    1.0 / 12_800.0
+    controller::SAMPLE_PERIOD_S
 }
 
 /// A scenario: one run and its loads.
@@ -66,6 +66,16 @@ impl Scenario {
 
     pub fn from_file(path: &Path) -> Result<Scenario, ConfigError> {
         Self::from_toml_str(&design::config::read_text(path)?)
+    }
+
+    /// The number of communication steps of the run, `round(t_end_s / dt_s)`.
+    pub fn steps(&self) -> u64 {
+        self.step_index(self.run.t_end_s)
+    }
+
+    /// The step at (the nearest to) time `t_s`, `round(t_s / dt_s)`.
+    pub fn step_index(&self, t_s: f64) -> u64 {
+        (t_s / self.run.dt_s).round() as u64
     }
 
     pub fn validate(&self) -> Result<(), ConfigError> {

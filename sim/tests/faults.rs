@@ -49,7 +49,7 @@ fn run_loop(p: &Plant, sc: &Scenario, fid: Fidelity, tail: u64) -> (Snapshot, u3
     (lp.snapshot().clone(), flags)
 }
 
-const DT: f64 = 1.0 / 12_800.0;
+const DT: f64 = controller::SAMPLE_PERIOD_S;
 
 #[test]
 fn open_circuit_no_load_low_current_guard_and_f_min() {

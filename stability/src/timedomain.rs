@@ -1,19 +1,20 @@
 //! Time-domain runs in phasor fidelity and the exponential fits that confirm the eigenvalues.
 //!
-//! [`run_native`] drives the project's own closed loop ([`sim::Loop`]: the controller core and
-//! the network, in the co-simulation master's order). [`run_extended`] is the same loop —
-//! the same network model ([`network::StringModel`]), the same order and load timing — with the
-//! laws wrapped in [`ExtendedLaw`](crate::ExtendedLaw); with the extension off it reproduces [`run_native`].
+//! Both runs are the one simulation driver ([`sim::drive`]) over the project's own closed loop
+//! ([`sim::Loop`]: the laws and the network, in the co-simulation master's order), sampled
+//! into a [`Trajectory`] by an observer: [`run_native`] with the core law, [`run_extended`]
+//! with each DG's [`ExtendedLaw`] (this module makes it a [`sim::Law`]); with the extension
+//! off the latter reproduces the former.
 
-use controller::Measurement;
+use controller::{Curves, DgState, FrontEndState, Measurement, Output};
 use design::Config;
-use network::{Fidelity, Load, NetInputs, StringModel};
+use network::{Fidelity, Load};
 use serde::Serialize;
 use sim::scenario::{LoadSpec, RunSpec};
-use sim::{Loop, Plant, Scenario};
+use sim::{drive, Law, Loop, Observer, Plant, Scenario};
 
 use crate::analysis::{analyse, AnalysisOptions, Model};
-use crate::extended::{wrap_pi, ExtState};
+use crate::extended::{wrap_pi, ExtState, ExtendedLaw};
 use crate::system::System;
 use crate::{Error, SchemeKind};
 
@@ -118,6 +119,52 @@ fn check_run(
     Ok(())
 }
 
+/// The [`Trajectory`] of a native loop (any law), sampled every `every` steps.
+struct Sampler {
+    every: u64,
+    tr: Trajectory,
+}
+
+impl<L: Law> Observer<Loop<'_, L>> for Sampler {
+    fn wants(&self, k: u64) -> bool {
+        k.is_multiple_of(self.every)
+    }
+
+    fn observe(&mut self, _: u64, lp: &mut Loop<'_, L>) -> Result<(), String> {
+        let n = lp.states().len();
+        let th: Vec<f64> = (0..n)
+            .map(|i| lp.core_state(i))
+            .map(|st| st.theta_turns + st.theta_lo_turns)
+            .collect();
+        let p_f = (0..n).map(|i| lp.core_state(i).p_f_w).collect();
+        let s = lp.snapshot();
+        self.tr.push(
+            s.t_s,
+            s.out.iter().map(|o| o.f_hz).collect(),
+            p_f,
+            s.p_w.clone(),
+            &th,
+        );
+        Ok(())
+    }
+}
+
+/// Drives `lp` over `t_end_s` and samples it every `record_dt_s`.
+fn sample<L: Law>(
+    lp: &mut Loop<'_, L>,
+    t_end_s: f64,
+    dt_s: f64,
+    record_dt_s: f64,
+) -> Result<Trajectory, Error> {
+    let mut sampler = Sampler {
+        every: ((record_dt_s / dt_s).round() as u64).max(1),
+        tr: Trajectory::default(),
+    };
+    let steps = (t_end_s / dt_s).round() as u64;
+    drive(lp, steps, &mut [&mut sampler]).map_err(Error::Simulation)?;
+    Ok(sampler.tr)
+}
+
 /// Runs the native closed loop ([`sim::Loop`], phasor fidelity) from start-up with the phases
 /// `theta0_turns`, loads `(t_start, load)`, recording every `record_dt_s`.
 pub fn run_native(
@@ -136,35 +183,11 @@ pub fn run_native(
     let flat = plant.table.flat::<f64>();
     let mut lp =
         Loop::new(&plant, &sc, &flat, scheme, Fidelity::Phasor).map_err(Error::Simulation)?;
-    let steps = (t_end_s / dt_s).round() as u64;
-    let every = ((record_dt_s / dt_s).round() as u64).max(1);
-    let mut tr = Trajectory::default();
-    let record = |lp: &Loop<'_>, tr: &mut Trajectory| {
-        let s = lp.snapshot();
-        let th: Vec<f64> = lp
-            .states()
-            .iter()
-            .map(|st| st.theta_turns + st.theta_lo_turns)
-            .collect();
-        tr.push(
-            s.t_s,
-            s.out.iter().map(|o| o.f_hz).collect(),
-            lp.states().iter().map(|st| st.p_f_w).collect(),
-            s.p_w.clone(),
-            &th,
-        );
-    };
-    record(&lp, &mut tr);
-    for k in 1..=steps {
-        lp.advance().map_err(Error::Simulation)?;
-        if k % every == 0 {
-            record(&lp, &mut tr);
-        }
-    }
-    Ok(tr)
+    sample(&mut lp, t_end_s, dt_s, record_dt_s)
 }
 
-/// The closed loop of [`run_native`] with the laws of `sys` (transient terms included).
+/// The closed loop of [`run_native`] with the laws of `sys` (transient terms included): the
+/// same [`sim::Loop`], each DG running its [`ExtendedLaw`].
 pub fn run_extended(
     sys: &System,
     loads: &[(f64, Load)],
@@ -183,88 +206,58 @@ pub fn run_extended(
     }
     let sc = scenario(loads, t_end_s, dt_s, theta0_turns);
     sc.validate()?;
-    let plant = sys.plant();
-    let laws: Vec<_> = sys
+    let laws: Vec<ExtendedLaw> = sys
         .laws()
         .iter()
         .map(|l| {
             let law = controller::DgLaw::new(*l.law.params(), dt_s)
                 .map_err(|e| Error::Config(format!("{e:?}")))?;
-            crate::extended::ExtendedLaw::new(law, l.ext)
+            ExtendedLaw::new(law, l.ext)
         })
         .collect::<Result<_, _>>()?;
-    let curves = sys.curves();
-    let mut states: Vec<ExtState> = laws
-        .iter()
-        .zip(theta0_turns)
-        .map(|(l, &t)| l.initial_state(&curves, t))
-        .collect();
-    let mut net = StringModel::new(
-        plant.circuit.clone(),
-        Fidelity::Phasor,
-        plant.emt_h_max_s,
-        plant.omega_nom(),
-    )?;
-    let v_pcc = plant.cfg.grid.v_pcc_v;
-    let w_nom = plant.omega_nom();
-    let mut outs: Vec<_> = laws.iter().zip(&states).map(|(l, s)| l.output(s)).collect();
-    let solve =
-        |net: &mut StringModel, outs: &[controller::Output<f64>], t: f64, dt: Option<f64>| {
-            let load = sc.load_at(t.max(0.0) - 0.5 * dt.unwrap_or(0.0), v_pcc, w_nom);
-            let v: Vec<f64> = outs.iter().map(|o| o.v_ref_rms_v).collect();
-            let th: Vec<f64> = outs.iter().map(|o| o.theta_rad).collect();
-            let om: Vec<f64> = outs.iter().map(|o| o.omega_rad_s).collect();
-            let vi: Vec<f64> = outs.iter().map(|o| o.v_ref_v).collect();
-            let inp = NetInputs {
-                v_rms: &v,
-                theta_rad: &th,
-                omega_rad_s: &om,
-                v_inst: &vi,
-                load,
-            };
-            match dt {
-                None => net.initialize(&inp).cloned(),
-                Some(dt) => net.step(dt, &inp).cloned(),
-            }
-        };
-    let mut o = solve(&mut net, &outs, 0.0, None)?;
-    let steps = (t_end_s / dt_s).round() as u64;
-    let every = ((record_dt_s / dt_s).round() as u64).max(1);
-    let mut tr = Trajectory::default();
-    let record = |t: f64,
-                  outs: &[controller::Output<f64>],
-                  st: &[ExtState],
-                  p: &[f64],
-                  tr: &mut Trajectory| {
-        let th: Vec<f64> = st
-            .iter()
-            .map(|s| s.base.theta_turns + s.base.theta_lo_turns)
-            .collect();
-        tr.push(
-            t,
-            outs.iter().map(|o| o.f_hz).collect(),
-            st.iter().map(|s| s.base.p_f_w).collect(),
-            p.to_vec(),
-            &th,
-        );
-    };
-    record(0.0, &outs, &states, &o.p_w, &mut tr);
-    for k in 1..=steps {
-        for i in 0..n {
-            let m = Measurement {
-                i_rms_a: o.i_rms_a,
-                p_w: o.p_w[i],
-                q_var: o.q_var[i],
-            };
-            outs[i] = laws[i].step(&curves, &mut states[i], &m);
-        }
-        let t = k as f64 * dt_s;
-        o = solve(&mut net, &outs, t, Some(dt_s))?;
-        if k % every == 0 {
-            record(t, &outs, &states, &o.p_w, &mut tr);
-        }
+    let mut lp = Loop::with_laws(sys.plant(), &sc, sys.curves(), laws, Fidelity::Phasor)
+        .map_err(Error::Simulation)?;
+    sample(&mut lp, t_end_s, dt_s, record_dt_s)
+}
+
+/// The extended law in the native loop. In EMT fidelity the front end is tuned to the
+/// frequency of the present output (the core law's own choice when the washout is off).
+impl Law for ExtendedLaw {
+    type State = ExtState;
+
+    fn initial_state(&self, curves: &Curves<'_, f64>, theta0_turns: f64) -> ExtState {
+        ExtendedLaw::initial_state(self, curves, theta0_turns)
     }
-    Ok(tr)
+
+    fn output(&self, st: &ExtState) -> Output<f64> {
+        ExtendedLaw::output(self, st)
+    }
+
+    fn step(
+        &self,
+        curves: &Curves<'_, f64>,
+        st: &mut ExtState,
+        m: &Measurement<f64>,
+    ) -> Output<f64> {
+        ExtendedLaw::step(self, curves, st, m)
+    }
+
+    fn step_instantaneous(
+        &self,
+        curves: &Curves<'_, f64>,
+        st: &mut ExtState,
+        fe: &mut FrontEndState<f64>,
+        v_v: f64,
+        i_a: f64,
+    ) -> Output<f64> {
+        let omega = ExtendedLaw::output(self, st).omega_rad_s;
+        let m = fe.measure(v_v, i_a, omega, self.law.dt_s());
+        ExtendedLaw::step(self, curves, st, &m)
+    }
+
+    fn core_state(st: &ExtState) -> &DgState<f64> {
+        &st.base
+    }
 }
 
 /// A fitted exponential `|y| ≈ c·e^{rate·t}`.

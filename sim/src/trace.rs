@@ -1,0 +1,158 @@
+//! The recorded time series (`results.csv`): its columns, one row of a snapshot, and the
+//! [`TraceRecorder`] observer that records a run — every `record_dt_s`, and in EMT fidelity at
+//! every step within ±40 ms of each load change (the dense windows of the paper's Fig. 7),
+//! whichever stepper runs it.
+
+use crate::driver::{Observer, Snapshot, Stepper};
+use crate::native::{Fidelity, Plant};
+use crate::scenario::Scenario;
+
+/// A recorded time series: one row per sample, columns named.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    pub names: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Trace {
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.names.iter().position(|n| n == name)?;
+        Some(self.rows.iter().map(|r| r[k]).collect())
+    }
+
+    pub fn to_csv(&self) -> String {
+        let mut s = self.names.join(",");
+        s.push('\n');
+        for r in &self.rows {
+            let line: Vec<String> = r.iter().map(|x| format!("{x}")).collect();
+            s.push_str(&line.join(","));
+            s.push('\n');
+        }
+        s
+    }
+}
+
+/// Column names of a trace of `n` DGs.
+pub fn trace_names(n: usize, fidelity: Fidelity) -> Vec<String> {
+    let mut names = vec!["t_s".to_string()];
+    for key in [
+        "f_hz",
+        "p_w",
+        "q_var",
+        "v_ref_rms_v",
+        "phi",
+        "p_f_w",
+        "theta_rad",
+    ] {
+        for i in 1..=n {
+            names.push(format!("{key}_{i}"));
+        }
+    }
+    names.extend(
+        ["i_rms_a", "p_load_w", "q_load_var", "v_pcc_v", "tagc"]
+            .iter()
+            .map(|s| s.to_string()),
+    );
+    if fidelity == Fidelity::Emt {
+        names.push("i_a".into());
+    }
+    names
+}
+
+/// Total active generation cost of the powers `p` (W) under the configured costs.
+pub fn tagc(plant: &Plant, p: &[f64]) -> f64 {
+    plant
+        .cfg
+        .units()
+        .map(|u| u.iter().zip(p).map(|(u, p)| u.cost.eval(*p)).sum())
+        .unwrap_or(f64::NAN)
+}
+
+/// One trace row (columns of [`trace_names`]) of a snapshot.
+pub fn trace_row(plant: &Plant, s: &Snapshot, fidelity: Fidelity) -> Vec<f64> {
+    let mut r = vec![s.t_s];
+    r.extend(s.out.iter().map(|o| o.f_hz));
+    r.extend(&s.p_w);
+    r.extend(&s.q_var);
+    r.extend(s.out.iter().map(|o| o.v_ref_rms_v));
+    r.extend(s.out.iter().map(|o| o.phi));
+    r.extend(s.out.iter().map(|o| o.p_f_w));
+    r.extend(s.out.iter().map(|o| o.theta_rad));
+    r.extend([
+        s.i_rms_a,
+        s.p_load_w,
+        s.q_load_var,
+        s.v_pcc_v,
+        tagc(plant, &s.p_w),
+    ]);
+    if fidelity == Fidelity::Emt {
+        r.push(s.i_inst_a);
+    }
+    r
+}
+
+/// Half the width of a dense recording window around a load change, s.
+pub const DENSE_HALF_WIDTH_S: f64 = 0.04;
+
+/// Records a [`Trace`] of a scenario's run: the initial state, every `record_dt_s` (default
+/// 1 ms), the last step, and in EMT fidelity every step within [`DENSE_HALF_WIDTH_S`] of each
+/// load change.
+pub struct TraceRecorder<'a> {
+    plant: &'a Plant,
+    fidelity: Fidelity,
+    steps: u64,
+    record_every: u64,
+    /// The step ranges `[a, b]` recorded at every step.
+    dense: Vec<(u64, u64)>,
+    trace: Trace,
+}
+
+impl<'a> TraceRecorder<'a> {
+    pub fn new(plant: &'a Plant, scenario: &Scenario, fidelity: Fidelity) -> TraceRecorder<'a> {
+        let dt = scenario.run.dt_s;
+        let dense = if fidelity == Fidelity::Emt {
+            scenario
+                .load
+                .iter()
+                .skip(1)
+                .map(|l| {
+                    let a = ((l.t_start_s - DENSE_HALF_WIDTH_S) / dt).round().max(0.0) as u64;
+                    (a, ((l.t_start_s + DENSE_HALF_WIDTH_S) / dt).round() as u64)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        TraceRecorder {
+            plant,
+            fidelity,
+            steps: scenario.steps(),
+            record_every: scenario
+                .step_index(scenario.run.record_dt_s.unwrap_or(1e-3))
+                .max(1),
+            dense,
+            trace: Trace {
+                names: trace_names(plant.n(), fidelity),
+                rows: Vec::new(),
+            },
+        }
+    }
+
+    pub fn into_trace(self) -> Trace {
+        self.trace
+    }
+}
+
+impl<S: Stepper + ?Sized> Observer<S> for TraceRecorder<'_> {
+    fn wants(&self, k: u64) -> bool {
+        k.is_multiple_of(self.record_every)
+            || k == self.steps
+            || self.dense.iter().any(|&(a, b)| k >= a && k <= b)
+    }
+
+    fn observe(&mut self, _: u64, stepper: &mut S) -> Result<(), String> {
+        let row = trace_row(self.plant, stepper.snapshot()?, self.fidelity);
+        self.trace.rows.push(row);
+        Ok(())
+    }
+}
