@@ -1,11 +1,16 @@
 //! `cascade-fmu simulate --engine fmu`: the same scenario run by co-simulation of the packaged
-//! FMUs (n × DgController.fmu + CascadedNetwork.fmu) with our importer's Gauss–Seidel master,
-//! recorded and summarised exactly like a native run.
+//! FMUs (n × DgController.fmu + CascadedNetwork.fmu) with our importer's Gauss–Seidel master.
+//! [`Cosim`] is a [`sim::Stepper`], so the one driver records and summarises it exactly like
+//! a native run ([`sim::record`]): same trace (dense windows included), same summaries.
+//!
+//! This stepper lives here, not in `sim`, because it needs the FMUs' wiring
+//! ([`cascaded_network::connections_for`]) and variable names, which belong to the FMU crates
+//! and their export layer: `sim` (and `stability`, which depends on it) stay free of FMI.
 
 use controller::{Flags, Output};
 use importer::master::{Algorithm, System};
 use importer::Fmu;
-use sim::{Fidelity, Plant, RunResult, Scenario, SchemeKind, Snapshot, Trace};
+use sim::{Fidelity, Plant, RunResult, Scenario, SchemeKind, Snapshot, Stepper};
 use std::path::Path;
 
 /// The system of the packaged FMUs in `dir` for a plant, connected as `system.json` says.
@@ -118,10 +123,10 @@ impl Probes {
         })
     }
 
-    /// What the FMUs show now, as a native snapshot.
-    fn snapshot(&mut self, sys: &System) -> Result<Snapshot, String> {
+    /// What the FMUs show now, as a native snapshot (filled in place; `out` is rebuilt).
+    fn read(&mut self, sys: &System, snap: &mut Snapshot) -> Result<(), String> {
         let n = self.dg_names.len();
-        let mut out = Vec::with_capacity(n);
+        snap.out.clear();
         for name in &self.dg_names {
             let inst = sys
                 .instance(name)
@@ -136,7 +141,7 @@ impl Probes {
             // In DG_OUTPUTS order.
             let v = &self.dg_buf;
             let theta = v[2];
-            out.push(Output {
+            snap.out.push(Output {
                 f_hz: v[0],
                 omega_rad_s: v[1],
                 theta_turns: theta / std::f64::consts::TAU,
@@ -157,17 +162,81 @@ impl Probes {
         net.get_real_into(&self.net_real, &mut self.net_buf)
             .map_err(|x| format!("reading network: {x}"))?;
         let b = &self.net_buf;
-        Ok(Snapshot {
-            t_s: sys.time(),
-            out,
-            p_w: b[..n].to_vec(),
-            q_var: b[n..2 * n].to_vec(),
-            i_rms_a: b[2 * n],
-            p_load_w: b[2 * n + 1],
-            q_load_var: b[2 * n + 2],
-            i_inst_a: b[2 * n + 3],
-            v_pcc_v: b[2 * n + 4],
+        snap.p_w.copy_from_slice(&b[..n]);
+        snap.q_var.copy_from_slice(&b[n..2 * n]);
+        snap.i_rms_a = b[2 * n];
+        snap.p_load_w = b[2 * n + 1];
+        snap.q_load_var = b[2 * n + 2];
+        snap.i_inst_a = b[2 * n + 3];
+        snap.v_pcc_v = b[2 * n + 4];
+        Ok(())
+    }
+}
+
+/// The co-simulation of the packaged FMUs as a [`Stepper`]: one master step per
+/// [`advance`](Stepper::advance); the snapshot is read from the FMUs when an observer first
+/// asks for it after a step, and its time is the step's nominal `k·dt` (the native loop's).
+pub struct Cosim {
+    sys: System,
+    probes: Probes,
+    dt: f64,
+    step: u64,
+    snap: Snapshot,
+    /// Whether `snap` shows the present step.
+    fresh: bool,
+}
+
+impl Cosim {
+    /// The FMUs in `dir` wired for `plant` and `sc` ([`system`]), initialised at `t = 0`.
+    pub fn new(
+        dir: &Path,
+        plant: &Plant,
+        sc: &Scenario,
+        scheme: SchemeKind,
+        fid: Fidelity,
+    ) -> Result<Cosim, String> {
+        let mut sys = system(dir, plant, sc, fid, scheme)?;
+        sys.initialize(0.0, sc.run.t_end_s)
+            .map_err(|e| e.to_string())?;
+        let n = plant.n();
+        let probes = Probes::new(&sys, n, fid)?;
+        Ok(Cosim {
+            sys,
+            probes,
+            dt: sc.run.dt_s,
+            step: 0,
+            snap: Snapshot::zeros(n),
+            fresh: false,
         })
+    }
+
+    /// The master.
+    pub fn system(&self) -> &System {
+        &self.sys
+    }
+}
+
+impl Stepper for Cosim {
+    fn advance(&mut self) -> Result<(), String> {
+        self.fresh = false;
+        self.sys
+            .step(self.dt)
+            .map_err(|e| format!("at t = {} s: {e}", self.sys.time()))?;
+        self.step += 1;
+        Ok(())
+    }
+
+    fn snapshot(&mut self) -> Result<&Snapshot, String> {
+        if !self.fresh {
+            self.probes.read(&self.sys, &mut self.snap)?;
+            self.snap.t_s = self.step as f64 * self.dt;
+            self.fresh = true;
+        }
+        Ok(&self.snap)
+    }
+
+    fn finish(&mut self) -> Result<(), String> {
+        self.sys.terminate().map_err(|e| e.to_string())
     }
 }
 
@@ -180,44 +249,6 @@ pub fn run(
     fid: Fidelity,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, String> {
-    let mut sys = system(dir, plant, sc, fid, scheme)?;
-    sys.initialize(0.0, sc.run.t_end_s)
-        .map_err(|e| e.to_string())?;
-    let dt = sc.run.dt_s;
-    let steps = (sc.run.t_end_s / dt).round() as u64;
-    let record_every = ((sc.run.record_dt_s.unwrap_or(1e-3) / dt).round() as u64).max(1);
-    let intervals = sc.intervals();
-    let ends: Vec<u64> = intervals
-        .iter()
-        .map(|(_, e, _)| ((e / dt).round() as u64).min(steps))
-        .collect();
-    let n = plant.n();
-    let mut probes = Probes::new(&sys, n, fid)?;
-    let mut trace = Trace {
-        names: sim::trace_names(n, fid),
-        rows: vec![sim::trace_row(plant, &probes.snapshot(&sys)?, fid)],
-    };
-    let mut summary = Vec::new();
-    let report_every = (steps / 100).max(1);
-    for k in 1..=steps {
-        sys.step(dt)
-            .map_err(|e| format!("at t = {} s: {e}", sys.time()))?;
-        let end = ends.iter().position(|&e| e == k);
-        if k % record_every == 0 || k == steps || end.is_some() {
-            let s = probes.snapshot(&sys)?;
-            if k % record_every == 0 || k == steps {
-                trace.rows.push(sim::trace_row(plant, &s, fid));
-            }
-            for (j, &e) in ends.iter().enumerate() {
-                if e == k {
-                    summary.push(sim::summarise(plant, intervals[j].0, intervals[j].1, &s));
-                }
-            }
-        }
-        if k % report_every == 0 {
-            progress(k as f64 / steps as f64);
-        }
-    }
-    sys.terminate().map_err(|e| e.to_string())?;
-    Ok(RunResult { trace, summary })
+    let mut cosim = Cosim::new(dir, plant, sc, scheme, fid)?;
+    sim::record(&mut cosim, plant, sc, fid, progress)
 }

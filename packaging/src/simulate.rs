@@ -254,7 +254,8 @@ pub fn demo(out: &Path) -> Result<(), String> {
             slow.join(" ")
         );
     }
-    stability::tradeoff_report(&plant.cfg, &dir, 1.0 / 12_800.0).map_err(|e| e.to_string())?;
+    stability::tradeoff_report(&plant.cfg, &dir, controller::SAMPLE_PERIOD_S)
+        .map_err(|e| e.to_string())?;
     say!(
         "  the h trade-off and the phase-rate term: {}/tradeoff.json",
         dir.display()

@@ -1,8 +1,11 @@
 //! The packaged FMUs in co-simulation (3 × DgController.fmu + CascadedNetwork.fmu, our
 //! Gauss–Seidel master) against the native simulation of the same code, for the paper's Case 1
-//! in both fidelities and both schemes.
+//! in both fidelities and both schemes; and `simulate --engine fmu` against `--engine native`,
+//! whole output files.
 
 mod common;
+
+use std::process::Command;
 
 use sim::{Fidelity, Loop, Plant, Scenario, SchemeKind};
 
@@ -157,5 +160,90 @@ fn phase_rate_option_synchronises_faster_to_the_same_point() {
             i + 1,
             o.phi
         );
+    }
+}
+
+/// `cascade-fmu simulate` of `scenario` with the paper's configuration into a fresh folder.
+fn simulate(scenario: &std::path::Path, fidelity: &str, engine: &str) -> tempfile::TempDir {
+    let out = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_cascade-fmu"))
+        .arg("simulate")
+        .arg("--config")
+        .arg(common::example("paper.toml"))
+        .arg("--scenario")
+        .arg(scenario)
+        .args(["--fidelity", fidelity, "--engine", engine, "--fmus"])
+        .arg(common::paper_fmus())
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "simulate {fidelity} {engine}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+/// Every file a run writes (`results.csv`, `summary.json`, the figures), by name.
+fn outputs(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+/// `simulate --engine fmu` and `--engine native` write the same files, byte for byte, over a
+/// short Case 1 with a load step, in both fidelities (EMT: with the trace recorded at every
+/// step within 40 ms of the step).
+#[test]
+fn both_engines_write_the_same_files() {
+    let mut scenario = tempfile::NamedTempFile::new().unwrap();
+    std::io::Write::write_all(
+        &mut scenario,
+        b"[run]\nt_end_s = 0.2\n\
+          [[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n\
+          [[load]]\nt_start_s = 0.1\np_w = 1350.0\nq_var = 366.0\n",
+    )
+    .unwrap();
+    for fidelity in ["phasor", "emt"] {
+        let native = simulate(scenario.path(), fidelity, "native");
+        let fmu = simulate(scenario.path(), fidelity, "fmu");
+        let (a, b) = (outputs(native.path()), outputs(fmu.path()));
+        let names: Vec<&str> = a.iter().map(|f| f.0.as_str()).collect();
+        assert!(
+            names.contains(&"results.csv") && names.contains(&"summary.json"),
+            "{names:?}"
+        );
+        assert_eq!(
+            names,
+            b.iter().map(|f| f.0.as_str()).collect::<Vec<_>>(),
+            "{fidelity}"
+        );
+        for ((name, x), (_, y)) in a.iter().zip(&b) {
+            assert!(x == y, "{fidelity}: {name} differs between the engines");
+        }
+        // EMT: every step of [0.06, 0.14] s is recorded (steps 768..=1792 of 1/12800 s).
+        let csv = &a[names.iter().position(|n| *n == "results.csv").unwrap()].1;
+        let in_window = String::from_utf8_lossy(csv)
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().parse::<f64>().unwrap())
+            .map(|t| (t / controller::SAMPLE_PERIOD_S).round() as u64)
+            .filter(|k| (768..=1792).contains(k))
+            .count();
+        if fidelity == "emt" {
+            assert_eq!(in_window, 1025);
+        } else {
+            assert!(in_window < 100, "{in_window}");
+        }
     }
 }
