@@ -92,6 +92,12 @@ impl Recorder {
     /// Reads every recorded variable of `nodes` into a row at `time`; on failure, the
     /// instance that failed.
     fn observe(&mut self, nodes: &[Node], time: f64) -> std::result::Result<(), (usize, FmiError)> {
+        if self.groups.is_empty() {
+            // Nothing recorded (a system driven by another observer): only the time.
+            self.times.push(time);
+            self.rows.push(Vec::new());
+            return Ok(());
+        }
         let mut row = vec![0.0; self.names.len()];
         for grp in &self.groups {
             let inst = &nodes[grp.node].instance;
