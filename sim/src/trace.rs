@@ -156,3 +156,39 @@ impl<S: Stepper + ?Sized> Observer<S> for TraceRecorder<'_> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::native::Loop;
+
+    fn plant_and_scenario() -> (Plant, Scenario) {
+        let cfg = design::Config::from_toml_str(include_str!("../../examples/paper.toml")).unwrap();
+        let sc = Scenario::from_toml_str(
+            "[run]\nt_end_s = 0.2\n[[load]]\nt_start_s = 0.0\nr_ohm = 12.0\n\
+             [[load]]\nt_start_s = 0.1\nr_ohm = 8.0\n",
+        )
+        .unwrap();
+        (Plant::new(cfg).unwrap(), sc)
+    }
+
+    /// Every `record_dt_s` (1 ms: 13 steps of 1/12800 s), the last step, and in EMT every step
+    /// within 40 ms of the load change at 0.1 s (steps 768..=1792).
+    #[test]
+    fn the_trace_wants_the_record_interval_the_end_and_the_emt_windows() {
+        let (plant, sc) = plant_and_scenario();
+        let emt = TraceRecorder::new(&plant, &sc, Fidelity::Emt);
+        let phasor = TraceRecorder::new(&plant, &sc, Fidelity::Phasor);
+        let wants = |r: &TraceRecorder<'_>, k| Observer::<Loop<'static>>::wants(r, k);
+        for k in [0, 13, 26, 2560, 768, 1000, 1792] {
+            assert!(wants(&emt, k), "{k}");
+        }
+        for k in [1, 766, 1793, 2559] {
+            assert!(!wants(&emt, k), "{k}");
+        }
+        for k in [768, 1000, 1792] {
+            assert!(!wants(&phasor, k), "{k}");
+        }
+        assert!(wants(&phasor, 2560) && wants(&phasor, 13));
+    }
+}
