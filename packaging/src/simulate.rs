@@ -254,7 +254,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
             slow.join(" ")
         );
     }
-    crate::plots::stability::tradeoff_report(&plant.cfg, &dir, 1.0 / 12_800.0)?;
+    crate::plots::stability::tradeoff_report(&plant.cfg, &dir, controller::SAMPLE_PERIOD_S)?;
     say!(
         "  the h trade-off and the phase-rate term: {}/tradeoff.json",
         dir.display()
