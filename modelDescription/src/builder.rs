@@ -34,7 +34,7 @@ use crate::model::{
     RealVariable, ScalarVariable, StringVariable, TypeKind, Unit, UnitDefinitions, Unknown,
     Variability, VariableNamingConvention, VariableType,
 };
-use crate::validate::{initial_rule, validate, InitialRule};
+use crate::validate::validate;
 
 /// The type element of a table entry, with the attributes our FMUs use.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -206,11 +206,7 @@ impl VarDef {
     }
     /// `initial`, or the default of the standard for causality × variability.
     pub fn effective_initial(&self) -> Option<Initial> {
-        self.initial
-            .or(match initial_rule(self.causality, self.variability) {
-                Some(InitialRule::Allowed { default, .. }) => Some(default),
-                _ => None,
-            })
+        fmi2::effective_initial(self.causality, self.variability, self.initial)
     }
     /// The Real start value, if this is a Real with one.
     pub const fn real_start(&self) -> Option<f64> {
@@ -228,36 +224,8 @@ pub fn find(vars: &[VarDef], base: TypeKind, vr: u32) -> Option<&VarDef> {
         .find(|v| v.vr == vr && v.ty.base_type() == base.base_type())
 }
 
-/// The `<CoSimulation>` capability flags.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Capabilities {
-    pub needs_execution_tool: bool,
-    pub can_handle_variable_communication_step_size: bool,
-    pub can_interpolate_inputs: bool,
-    pub max_output_derivative_order: u32,
-    pub can_run_asynchronuously: bool,
-    pub can_be_instantiated_only_once_per_process: bool,
-    pub can_not_use_memory_management_functions: bool,
-    pub can_get_and_set_fmu_state: bool,
-    pub can_serialize_fmu_state: bool,
-    pub provides_directional_derivative: bool,
-}
-
-impl Capabilities {
-    /// Everything `false` / `0` (the schema defaults).
-    pub const NONE: Capabilities = Capabilities {
-        needs_execution_tool: false,
-        can_handle_variable_communication_step_size: false,
-        can_interpolate_inputs: false,
-        max_output_derivative_order: 0,
-        can_run_asynchronuously: false,
-        can_be_instantiated_only_once_per_process: false,
-        can_not_use_memory_management_functions: false,
-        can_get_and_set_fmu_state: false,
-        can_serialize_fmu_state: false,
-        provides_directional_derivative: false,
-    };
-}
+/// The `<CoSimulation>` capability flags (declared once, in [`fmi2`]).
+pub use fmi2::Capabilities;
 
 /// A `<Category>` of `<LogCategories>`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -496,19 +464,9 @@ pub fn build(info: &ModelInfo, vars: &[VarDef]) -> Result<FmiModelDescription> {
     md.license = info.license.map(str::to_string);
     md.generation_tool = info.generation_tool.map(str::to_string);
     md.variable_naming_convention = Some(info.naming_convention);
-    let c = info.capabilities;
     md.co_simulation = Some(CoSimulation {
         model_identifier: info.model_identifier.to_string(),
-        needs_execution_tool: c.needs_execution_tool,
-        can_handle_variable_communication_step_size: c.can_handle_variable_communication_step_size,
-        can_interpolate_inputs: c.can_interpolate_inputs,
-        max_output_derivative_order: c.max_output_derivative_order,
-        can_run_asynchronuously: c.can_run_asynchronuously,
-        can_be_instantiated_only_once_per_process: c.can_be_instantiated_only_once_per_process,
-        can_not_use_memory_management_functions: c.can_not_use_memory_management_functions,
-        can_get_and_set_fmu_state: c.can_get_and_set_fmu_state,
-        can_serialize_fmu_state: c.can_serialize_fmu_state,
-        provides_directional_derivative: c.provides_directional_derivative,
+        capabilities: info.capabilities,
     });
     md.unit_definitions = UnitDefinitions {
         units: info

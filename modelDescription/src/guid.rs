@@ -141,28 +141,9 @@ pub fn interface_canonical_form(md: &FmiModelDescription) -> Vec<u8> {
         Some(cs) => {
             c.s("CoSimulation", "+");
             c.s("modelIdentifier", &cs.model_identifier);
-            c.disp("needsExecutionTool", cs.needs_execution_tool);
-            c.disp(
-                "canHandleVariableCommunicationStepSize",
-                cs.can_handle_variable_communication_step_size,
-            );
-            c.disp("canInterpolateInputs", cs.can_interpolate_inputs);
-            c.disp("maxOutputDerivativeOrder", cs.max_output_derivative_order);
-            c.disp("canRunAsynchronuously", cs.can_run_asynchronuously);
-            c.disp(
-                "canBeInstantiatedOnlyOncePerProcess",
-                cs.can_be_instantiated_only_once_per_process,
-            );
-            c.disp(
-                "canNotUseMemoryManagementFunctions",
-                cs.can_not_use_memory_management_functions,
-            );
-            c.disp("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state);
-            c.disp("canSerializeFMUstate", cs.can_serialize_fmu_state);
-            c.disp(
-                "providesDirectionalDerivative",
-                cs.provides_directional_derivative,
-            );
+            for (name, value) in cs.capabilities.attributes() {
+                c.disp(name, value);
+            }
         }
     }
     c.disp("units", md.unit_definitions.units.len());
