@@ -191,7 +191,7 @@ pub(crate) struct Instance<M: Fmi2Model> {
 }
 
 fn unknown_vr(ty: BaseType, vr: u32) -> String {
-    format!("unknown {} value reference {vr}", ty.name())
+    format!("unknown {} value reference {vr}", ty.as_str())
 }
 
 impl<M: Fmi2Model> Instance<M> {
@@ -218,8 +218,8 @@ impl<M: Fmi2Model> Instance<M> {
 
     fn describe(&self, ty: BaseType, vr: u32) -> String {
         match self.index.lookup(ty, vr).first() {
-            Some(v) => format!("{} vr {vr} (\"{}\")", ty.name(), v.name),
-            None => format!("{} vr {vr}", ty.name()),
+            Some(v) => format!("{} vr {vr} (\"{}\")", ty.as_str(), v.name),
+            None => format!("{} vr {vr}", ty.as_str()),
         }
     }
 
@@ -246,8 +246,8 @@ impl<M: Fmi2Model> Instance<M> {
                 return Err(format!(
                     "{} (causality=\"{}\", variability=\"{}\") cannot be set in state {state}: {reason}",
                     self.describe(ty, vr),
-                    v.causality.name(),
-                    v.variability.name()
+                    v.causality.as_str(),
+                    v.variability.as_str()
                 ));
             }
         }

@@ -215,9 +215,8 @@ pub mod uri;
 pub use instance::{time_tolerance, TIME_RELATIVE_TOLERANCE};
 pub use logger::{Logger, BUILTIN_LOG_CATEGORIES};
 pub use model::{
-    capabilities, log_categories, validate_variables, BaseType, Causality,
-    CoSimulationCapabilities, Fmi2Model, Initial, InstantiateArgs, LogCategory, Status,
-    StepOutcome, Variability, VariableInfo,
+    capabilities, log_categories, validate_variables, BaseType, Capabilities, Causality, Fmi2Model,
+    Initial, InstantiateArgs, LogCategory, Status, StepOutcome, Variability, VariableInfo,
 };
 pub use state::{Func, State};
 

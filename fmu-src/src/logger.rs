@@ -67,7 +67,7 @@ pub const BUILTIN_LOG_CATEGORIES: &[LogCategory] = &[
 
 /// The logger of one FMU instance. Models receive `&Logger` in every call.
 pub struct Logger {
-    callback: abi::fmi2CallbackLogger,
+    callback: Option<abi::fmi2CallbackLogger>,
     env: *mut c_void,
     instance_name_c: CString,
     instance_name: String,
@@ -113,7 +113,7 @@ impl Logger {
     /// trace `logCalls` (and `logAll`, which implies it), which would flood an importer that
     /// instantiates with logging on (libcosim does): ask for it with `fmi2SetDebugLogging`.
     pub(crate) fn new(
-        callback: abi::fmi2CallbackLogger,
+        callback: Option<abi::fmi2CallbackLogger>,
         env: *mut c_void,
         instance_name_c: CString,
         categories: &[LogCategory],
@@ -251,7 +251,7 @@ impl Logger {
             callback(
                 self.env,
                 self.instance_name_c.as_ptr(),
-                status.to_c(),
+                status.as_raw(),
                 category_c.as_ptr(),
                 format.as_ptr(),
             );

@@ -1,116 +1,11 @@
 //! What a model provides: the [`Fmi2Model`] trait and its variable table.
 
 use std::borrow::Cow;
-use std::fmt;
 use std::path::Path;
 
 use crate::logger::Logger;
 
-/// The FMI 2.0 base type of a variable. Value references are unique per base type.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum BaseType {
-    /// `Real` (`fmi2Real`, f64).
-    Real,
-    /// `Integer` (`fmi2Integer`, i32); also used for enumerations.
-    Integer,
-    /// `Boolean` (`fmi2Boolean`).
-    Boolean,
-    /// `String` (`fmi2String`, UTF-8).
-    String,
-}
-
-impl BaseType {
-    /// The name as in `modelDescription.xml`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            BaseType::Real => "Real",
-            BaseType::Integer => "Integer",
-            BaseType::Boolean => "Boolean",
-            BaseType::String => "String",
-        }
-    }
-}
-
-/// `causality` of a variable (FMI 2.0 §2.2.7).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Causality {
-    /// `parameter`: set by the environment before/at initialisation; tunable ones also later.
-    Parameter,
-    /// `calculatedParameter`: computed from parameters.
-    CalculatedParameter,
-    /// `input`: set by the environment at any settable state.
-    Input,
-    /// `output`: computed by the FMU.
-    Output,
-    /// `local`: internal, readable for debugging.
-    Local,
-    /// `independent`: the independent variable (time).
-    Independent,
-}
-
-impl Causality {
-    /// The name as in `modelDescription.xml`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculatedParameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Local => "local",
-            Causality::Independent => "independent",
-        }
-    }
-}
-
-/// `variability` of a variable (FMI 2.0 §2.2.7).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Variability {
-    /// `constant`: never changes, never set.
-    Constant,
-    /// `fixed`: fixed after initialisation.
-    Fixed,
-    /// `tunable`: may change at communication points (parameters only via `fmi2Set*`).
-    Tunable,
-    /// `discrete`: changes only at events/communication points.
-    Discrete,
-    /// `continuous`: may change continuously (Real only).
-    Continuous,
-}
-
-impl Variability {
-    /// The name as in `modelDescription.xml`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Variability::Constant => "constant",
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        }
-    }
-}
-
-/// `initial` of a variable (FMI 2.0 §2.2.7).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Initial {
-    /// `exact`: initialised with its start value.
-    Exact,
-    /// `approx`: the start value is a guess for an iteration.
-    Approx,
-    /// `calculated`: computed from other variables during initialisation.
-    Calculated,
-}
-
-impl Initial {
-    /// The name as in `modelDescription.xml`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Initial::Exact => "exact",
-            Initial::Approx => "approx",
-            Initial::Calculated => "calculated",
-        }
-    }
-}
+pub use fmi2::{default_initial, BaseType, Capabilities, Causality, Initial, Status, Variability};
 
 /// One row of a model's variable table: what the layer needs to check every `fmi2Get*`/`fmi2Set*`.
 ///
@@ -200,78 +95,41 @@ impl VariableInfo {
     /// `initial` as given, or the FMI 2.0 default for the causality and variability
     /// (`None` where `initial` is not defined: inputs and the independent variable).
     pub fn effective_initial(&self) -> Option<Initial> {
-        self.initial
-            .or_else(|| default_initial(self.causality, self.variability))
-    }
-}
-
-/// The FMI 2.0 default of `initial` (table in §2.2.7), `None` where `initial` must not be given.
-pub fn default_initial(causality: Causality, variability: Variability) -> Option<Initial> {
-    use Causality as C;
-    use Variability as V;
-    match (causality, variability) {
-        (C::Parameter, _) => Some(Initial::Exact),
-        (C::CalculatedParameter, _) => Some(Initial::Calculated),
-        (C::Input, _) | (C::Independent, _) => None,
-        (C::Output, V::Constant) | (C::Local, V::Constant) => Some(Initial::Exact),
-        (C::Output, _) | (C::Local, _) => Some(Initial::Calculated),
+        fmi2::effective_initial(self.causality, self.variability, self.initial)
     }
 }
 
 /// Checks one row against FMI 2.0's rules: the causality/variability combination, the allowed
 /// values of `initial`, and that only Real variables are continuous.
 pub fn check_variable(v: &VariableInfo) -> Result<(), String> {
-    use Causality as C;
-    use Variability as V;
-    let combination_ok = match v.causality {
-        C::Parameter | C::CalculatedParameter => matches!(v.variability, V::Fixed | V::Tunable),
-        C::Input => matches!(v.variability, V::Discrete | V::Continuous),
-        C::Output => matches!(v.variability, V::Constant | V::Discrete | V::Continuous),
-        C::Local => true,
-        C::Independent => v.variability == V::Continuous,
-    };
-    if !combination_ok {
+    use fmi2::InitialRule;
+    let Some(rule) = fmi2::initial_rule(v.causality, v.variability) else {
         return Err(format!(
             "variable \"{}\" (vr {}): causality=\"{}\" with variability=\"{}\" is not allowed by FMI 2.0",
-            v.name,
-            v.vr,
-            v.causality.name(),
-            v.variability.name()
+            v.name, v.vr, v.causality, v.variability
         ));
-    }
-    if v.variability == V::Continuous && v.base_type != BaseType::Real {
+    };
+    if v.variability == Variability::Continuous && v.base_type != BaseType::Real {
         return Err(format!(
             "variable \"{}\" (vr {}): only Real variables can be continuous",
             v.name, v.vr
         ));
     }
-    if v.causality == C::Independent && v.base_type != BaseType::Real {
+    if v.causality == Causality::Independent && v.base_type != BaseType::Real {
         return Err(format!(
             "variable \"{}\" (vr {}): the independent variable must be Real",
             v.name, v.vr
         ));
     }
     if let Some(initial) = v.initial {
-        let allowed: &[Initial] = match (v.causality, v.variability) {
-            (C::Parameter, _) => &[Initial::Exact],
-            (C::CalculatedParameter, _) => &[Initial::Approx, Initial::Calculated],
-            (C::Input, _) | (C::Independent, _) => &[],
-            (C::Output, V::Constant) | (C::Local, V::Constant) => &[Initial::Exact],
-            (C::Local, V::Fixed) | (C::Local, V::Tunable) => {
-                &[Initial::Approx, Initial::Calculated]
-            }
-            (C::Output, _) | (C::Local, _) => {
-                &[Initial::Exact, Initial::Approx, Initial::Calculated]
-            }
+        let allowed = match rule {
+            InitialRule::NotAllowed => &[][..],
+            InitialRule::Allowed { values, .. } => values,
         };
         if !allowed.contains(&initial) {
             return Err(format!(
-                "variable \"{}\" (vr {}): initial=\"{}\" is not allowed for causality=\"{}\", variability=\"{}\"",
-                v.name,
-                v.vr,
-                initial.name(),
-                v.causality.name(),
-                v.variability.name()
+                "variable \"{}\" (vr {}): initial=\"{initial}\" is not allowed for causality=\"{}\", variability=\"{}\"",
+                v.name, v.vr, v.causality, v.variability
             ));
         }
     }
@@ -300,10 +158,7 @@ pub fn validate_variables(vars: &[VariableInfo]) -> Result<(), String> {
         if a.base_type == b.base_type && a.vr == b.vr && a.variability != b.variability {
             return Err(format!(
                 "aliases \"{}\" and \"{}\" ({} vr {}) have different variability",
-                a.name,
-                b.name,
-                a.base_type.name(),
-                a.vr
+                a.name, b.name, a.base_type, a.vr
             ));
         }
     }
@@ -317,48 +172,6 @@ pub struct LogCategory {
     pub name: &'static str,
     /// A description for the model description.
     pub description: &'static str,
-}
-
-/// The status a message or a model call reports, mirroring `fmi2Status`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Status {
-    /// `fmi2OK`.
-    Ok = 0,
-    /// `fmi2Warning`.
-    Warning = 1,
-    /// `fmi2Discard`.
-    Discard = 2,
-    /// `fmi2Error`.
-    Error = 3,
-    /// `fmi2Fatal`.
-    Fatal = 4,
-    /// `fmi2Pending` (never returned by this layer).
-    Pending = 5,
-}
-
-impl Status {
-    /// The C value.
-    pub const fn to_c(self) -> crate::abi::fmi2Status {
-        self as crate::abi::fmi2Status
-    }
-
-    /// The status name as in the standard, e.g. `"fmi2Error"`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Status::Ok => "fmi2OK",
-            Status::Warning => "fmi2Warning",
-            Status::Discard => "fmi2Discard",
-            Status::Error => "fmi2Error",
-            Status::Fatal => "fmi2Fatal",
-            Status::Pending => "fmi2Pending",
-        }
-    }
-}
-
-impl fmt::Display for Status {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
 }
 
 /// What `fmi2Instantiate` (and `fmi2Reset`, which re-creates the model) passes to the model.
@@ -583,37 +396,13 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
 }
 
 /// The `<CoSimulation>` capability flags that this layer implements for model `M`, for whoever
-/// writes `modelDescription.xml`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct CoSimulationCapabilities {
-    /// `modelIdentifier`.
-    pub model_identifier: &'static str,
-    /// `needsExecutionTool` (false).
-    pub needs_execution_tool: bool,
-    /// `canHandleVariableCommunicationStepSize` (true).
-    pub can_handle_variable_communication_step_size: bool,
-    /// `canInterpolateInputs`.
-    pub can_interpolate_inputs: bool,
-    /// `maxOutputDerivativeOrder`.
-    pub max_output_derivative_order: u32,
-    /// `canRunAsynchronuously` (false; spelling as in the standard).
-    pub can_run_asynchronuously: bool,
-    /// `canBeInstantiatedOnlyOncePerProcess` (false: no global state).
-    pub can_be_instantiated_only_once_per_process: bool,
-    /// `canNotUseMemoryManagementFunctions` (true: Rust's allocator is used).
-    pub can_not_use_memory_management_functions: bool,
-    /// `canGetAndSetFMUstate` (true).
-    pub can_get_and_set_fmu_state: bool,
-    /// `canSerializeFMUstate` (true).
-    pub can_serialize_fmu_state: bool,
-    /// `providesDirectionalDerivative`.
-    pub provides_directional_derivative: bool,
-}
-
-/// The capability flags for model `M`.
-pub fn capabilities<M: Fmi2Model>() -> CoSimulationCapabilities {
-    CoSimulationCapabilities {
-        model_identifier: M::MODEL_IDENTIFIER,
+/// writes `modelDescription.xml` (the `modelIdentifier` is [`Fmi2Model::MODEL_IDENTIFIER`]):
+/// no execution tool, variable step sizes, no asynchronous steps, any number of instances per
+/// process (no global state), Rust's allocator instead of the importer's, FMU states that can be
+/// got, set and serialised; interpolation, output derivatives and directional derivatives as `M`
+/// declares them.
+pub fn capabilities<M: Fmi2Model>() -> Capabilities {
+    Capabilities {
         needs_execution_tool: false,
         can_handle_variable_communication_step_size: true,
         can_interpolate_inputs: M::CAN_INTERPOLATE_INPUTS,
@@ -642,33 +431,6 @@ pub fn log_categories<M: Fmi2Model>() -> Vec<LogCategory> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn defaults_follow_the_standard_table() {
-        use Causality as C;
-        use Variability as V;
-        assert_eq!(
-            default_initial(C::Parameter, V::Fixed),
-            Some(Initial::Exact)
-        );
-        assert_eq!(
-            default_initial(C::CalculatedParameter, V::Tunable),
-            Some(Initial::Calculated)
-        );
-        assert_eq!(default_initial(C::Input, V::Continuous), None);
-        assert_eq!(
-            default_initial(C::Output, V::Constant),
-            Some(Initial::Exact)
-        );
-        assert_eq!(
-            default_initial(C::Output, V::Continuous),
-            Some(Initial::Calculated)
-        );
-        assert_eq!(
-            default_initial(C::Local, V::Fixed),
-            Some(Initial::Calculated)
-        );
-    }
 
     #[test]
     fn illegal_combinations_are_rejected() {

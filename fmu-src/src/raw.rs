@@ -28,6 +28,7 @@ use crate::logger::{Logger, LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_FAT
 use crate::model::{log_categories, Fmi2Model, Status};
 use crate::panic::{contain, describe_and_drop, drop_quietly, install_hook, CallGuard};
 use crate::state::{Func, State};
+use fmi2::StatusKind;
 
 const INSTANCE_MAGIC: u64 = u64::from_le_bytes(*b"CFMU2INS");
 const SNAPSHOT_MAGIC: u64 = u64::from_le_bytes(*b"CFMU2SNP");
@@ -239,11 +240,7 @@ fn disjoint(
 // ----- the common wrapper ------------------------------------------------------------------------
 
 fn escalate(state: &mut State, status: Status) {
-    match status {
-        Status::Error if *state != State::Fatal => *state = State::Error,
-        Status::Fatal => *state = State::Fatal,
-        _ => {}
-    }
+    *state = state.escalate(status);
 }
 
 fn illegal_call_message(func: Func, state: State) -> String {
@@ -290,7 +287,7 @@ where
     match result {
         Ok(Ok(status)) => {
             escalate(&mut inst.layer.state, status);
-            status.to_c()
+            status.as_raw()
         }
         Ok(Err(message)) => {
             escalate(&mut inst.layer.state, Status::Error);
@@ -374,7 +371,7 @@ pub unsafe fn instantiate<M: Fmi2Model>(
     let categories = log_categories::<M>();
     let logger = Logger::new(
         callbacks.logger,
-        callbacks.componentEnvironment,
+        callbacks.component_environment,
         name_c.clone().unwrap_or_else(|| c"?".to_owned()),
         &categories,
         logging_on != 0,
@@ -1086,15 +1083,10 @@ pub unsafe fn cancel_step<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
 
 // ----- status ------------------------------------------------------------------------------------
 
-#[allow(non_upper_case_globals)]
 fn kind_name(kind: fmi2StatusKind) -> Result<&'static str, String> {
-    match kind {
-        fmi2DoStepStatus => Ok("fmi2DoStepStatus"),
-        fmi2PendingStatus => Ok("fmi2PendingStatus"),
-        fmi2LastSuccessfulTime => Ok("fmi2LastSuccessfulTime"),
-        fmi2Terminated => Ok("fmi2Terminated"),
-        other => Err(format!("{other} is not an fmi2StatusKind")),
-    }
+    StatusKind::from_raw(kind)
+        .map(StatusKind::name)
+        .ok_or_else(|| format!("{kind} is not an fmi2StatusKind"))
 }
 
 /// The answer for a status kind this function cannot deliver: `fmi2Discard` (FMI 2.0: "If a

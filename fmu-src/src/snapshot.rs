@@ -33,7 +33,7 @@
 //! so that the fuzz targets in `fuzz/` run exactly this code on arbitrary bytes.
 
 use crate::model::Fmi2Model;
-use crate::state::State;
+use crate::state::{state_code, state_from_code, State};
 
 /// The 8 magic bytes at the start of a serialised FMU state.
 pub const SERIAL_MAGIC: [u8; 8] = *b"CFMU2ST\0";
@@ -121,7 +121,7 @@ pub fn encode(guid: &str, layer: &LayerState, payload: &[u8]) -> Vec<u8> {
     out.extend_from_slice(&(total as u64).to_le_bytes());
     out.extend_from_slice(&(guid.len() as u32).to_le_bytes());
     out.extend_from_slice(guid.as_bytes());
-    out.push(layer.state.code());
+    out.push(state_code(layer.state));
     let mut flags = 0u8;
     if layer.setup_done {
         flags |= FLAG_SETUP;
@@ -255,7 +255,7 @@ pub fn decode<'a>(buf: &'a [u8], expected_guid: &str) -> Result<(LayerState, &'a
         ));
     }
     let code = c.u8("state")?;
-    let state = State::from_code(code)
+    let state = state_from_code(code)
         .ok_or_else(|| format!("serialized FMU state is corrupt: invalid FMI state code {code}"))?;
     let flags = c.u8("flags")?;
     if flags & !FLAGS_KNOWN != 0 {

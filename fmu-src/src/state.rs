@@ -1,82 +1,21 @@
-//! The FMI 2.0 Co-Simulation state machine (standard §4.2.4) as data.
+//! The FMI 2.0 Co-Simulation state machine (standard §4.2.4) as data: which function may be
+//! called in which state ([`Func::allowed_in`]), over the states of [`fmi2::State`].
 
 use std::fmt;
 
-use crate::model::{Causality, Initial, Variability, VariableInfo};
+use crate::model::VariableInfo;
 
-/// The state of an FMU instance. (*startAndEnd* has no instance and so no value here.)
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[repr(u8)]
-pub enum State {
-    /// After `fmi2Instantiate` / `fmi2Reset`.
-    Instantiated = 0,
-    /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
-    InitializationMode = 1,
-    /// *slaveInitialized/stepComplete*: ready for `fmi2DoStep`.
-    StepComplete = 2,
-    /// An asynchronous step is running (never entered: `canRunAsynchronuously="false"`).
-    StepInProgress = 3,
-    /// `fmi2DoStep` returned `fmi2Discard`.
-    StepFailed = 4,
-    /// An asynchronous step was cancelled (never entered).
-    StepCanceled = 5,
-    /// After `fmi2Terminate`.
-    Terminated = 6,
-    /// A function returned `fmi2Error`.
-    Error = 7,
-    /// A function returned `fmi2Fatal`.
-    Fatal = 8,
+pub use fmi2::State;
+
+/// The code of a state in serialised FMU states (its discriminant).
+pub(crate) const fn state_code(s: State) -> u8 {
+    s as u8
 }
 
-impl State {
-    /// Every state, in declaration order.
-    pub const ALL: [State; 9] = [
-        State::Instantiated,
-        State::InitializationMode,
-        State::StepComplete,
-        State::StepInProgress,
-        State::StepFailed,
-        State::StepCanceled,
-        State::Terminated,
-        State::Error,
-        State::Fatal,
-    ];
-
-    pub(crate) const fn bit(self) -> u16 {
-        1 << (self as u16)
-    }
-
-    /// The name as in the standard's state diagram.
-    pub const fn name(self) -> &'static str {
-        match self {
-            State::Instantiated => "instantiated",
-            State::InitializationMode => "initializationMode",
-            State::StepComplete => "stepComplete",
-            State::StepInProgress => "stepInProgress",
-            State::StepFailed => "stepFailed",
-            State::StepCanceled => "stepCanceled",
-            State::Terminated => "terminated",
-            State::Error => "error",
-            State::Fatal => "fatal",
-        }
-    }
-
-    /// The code used in serialised FMU states.
-    pub(crate) const fn code(self) -> u8 {
-        self as u8
-    }
-
-    /// The state for a serialised code; only states in which `fmi2GetFMUstate` is allowed.
-    pub(crate) fn from_code(code: u8) -> Option<State> {
-        let s = *State::ALL.get(usize::from(code))?;
-        Func::GetFMUstate.allowed_in(s).then_some(s)
-    }
-}
-
-impl fmt::Display for State {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
+/// The state for a serialised code; only states in which `fmi2GetFMUstate` is allowed.
+pub(crate) fn state_from_code(code: u8) -> Option<State> {
+    let s = *State::ALL.get(usize::from(code))?;
+    Func::GetFMUstate.allowed_in(s).then_some(s)
 }
 
 macro_rules! funcs {
@@ -171,57 +110,17 @@ impl fmt::Display for Func {
     }
 }
 
-/// Whether `fmi2Set{Real,Integer,Boolean,String}` may set variable `v` in `state`: the footnotes of
-/// the FMI 2.0 Co-Simulation state table.
-///
-/// * *instantiated*: variability ≠ constant and `initial` ∈ {exact, approx}, or an input
-///   (inputs have no `initial` but a required start value).
-/// * *initializationMode*: variability ≠ constant and `initial` = exact, or an input.
-/// * *stepComplete*: an input, or a parameter with variability = tunable.
-/// * any other state: never (the function itself is not allowed there).
-///
-/// `Err` carries the reason for the message.
+/// Whether `fmi2Set{Real,Integer,Boolean,String}` may set variable `v` in `state`: the
+/// standard's table [`fmi2::may_set`] for the row's attributes. `Err` carries the reason for the
+/// message.
 pub fn may_set(v: &VariableInfo, state: State) -> Result<(), &'static str> {
-    let initial = v.effective_initial();
-    let is_input = v.causality == Causality::Input;
-    if v.variability == Variability::Constant {
-        return Err("a constant can never be set");
-    }
-    if v.causality == Causality::Independent {
-        return Err("the independent variable can never be set");
-    }
-    match state {
-        State::Instantiated => {
-            if is_input || matches!(initial, Some(Initial::Exact | Initial::Approx)) {
-                Ok(())
-            } else {
-                Err("before initialization only variables with initial=\"exact\" or \"approx\" and inputs can be set")
-            }
-        }
-        State::InitializationMode => {
-            if is_input || initial == Some(Initial::Exact) {
-                Ok(())
-            } else {
-                Err("in initialization mode only variables with initial=\"exact\" and inputs can be set")
-            }
-        }
-        State::StepComplete => {
-            if is_input
-                || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
-            {
-                Ok(())
-            } else {
-                Err("after initialization only inputs and tunable parameters can be set")
-            }
-        }
-        _ => Err("no variable can be set in this state"),
-    }
+    fmi2::may_set(v.causality, v.variability, v.initial, state)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::BaseType;
+    use crate::model::{BaseType, Causality, Initial, Variability};
 
     #[test]
     fn thirty_four_functions() {
@@ -235,14 +134,14 @@ mod tests {
     #[test]
     fn serialised_state_codes_roundtrip() {
         for s in State::ALL {
-            let back = State::from_code(s.code());
+            let back = state_from_code(state_code(s));
             if Func::GetFMUstate.allowed_in(s) {
                 assert_eq!(back, Some(s));
             } else {
                 assert_eq!(back, None);
             }
         }
-        assert_eq!(State::from_code(200), None);
+        assert_eq!(state_from_code(200), None);
     }
 
     #[test]

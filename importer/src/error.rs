@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use model_description::TypeKind;
 
 use crate::logging::LogRecord;
-use crate::status::Status;
+use fmi2::Status;
 
 /// Why an FMU could not be opened, loaded or instantiated, or a variable not be found.
 #[derive(Debug)]

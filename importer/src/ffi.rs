@@ -1,71 +1,30 @@
 //! The FMI 2.0 C ABI (common and Co-Simulation functions) as Rust types, and the raw function
 //! table resolved from an FMU binary.
 //!
-//! These are the types of `fmi2TypesPlatform.h` ("default" platform) and
-//! `fmi2FunctionTypes.h`. Status and enum values cross the boundary as plain C `int`s
-//! ([`RawStatus`], [`RawType`], [`RawStatusKind`]) so that a faulty FMU returning an out-of-range
-//! value cannot create an invalid Rust enum; [`crate::Status::from_raw`] converts.
+//! The types are those of `fmi2TypesPlatform.h` ("default" platform) and `fmi2FunctionTypes.h`,
+//! declared in [`fmi2::abi`] and re-exported here under short names. Status and enum values cross
+//! the boundary as plain C `int`s ([`RawStatus`], [`RawType`], [`RawStatusKind`]) so that a
+//! faulty FMU returning an out-of-range value cannot create an invalid Rust enum;
+//! [`crate::Status::from_raw`] converts.
 //!
 //! Everything here is for callers that deliberately need the raw interface (misuse tests passing
 //! NULL or bogus arguments). The safe API is [`crate::Instance`].
 
 use std::ffi::c_void;
-use std::os::raw::{c_char, c_int, c_uint};
+use std::os::raw::{c_char, c_int};
 
-/// `fmi2Component`: the FMU's instance pointer.
-pub type Component = *mut c_void;
-/// `fmi2ComponentEnvironment`: the importer's pointer handed back to the callbacks.
-pub type ComponentEnvironment = *mut c_void;
-/// `fmi2FMUstate`.
-pub type FmuStatePtr = *mut c_void;
-/// `fmi2ValueReference` (`unsigned int`).
-pub type ValueReference = c_uint;
-/// `fmi2Real`.
-pub type Real = f64;
-/// `fmi2Integer` (`int`).
-pub type Integer = c_int;
-/// `fmi2Boolean` (`int`, not a Rust `bool`).
-pub type Boolean = c_int;
-/// `fmi2String` (`const char*`).
-pub type FmiString = *const c_char;
-/// `fmi2Byte` (`char`).
-pub type Byte = c_char;
-/// `fmi2Status` as the C `int` it is (OK = 0, Warning, Discard, Error, Fatal, Pending).
-pub type RawStatus = c_int;
-/// `fmi2Type` (`fmi2ModelExchange` = 0, `fmi2CoSimulation` = 1).
-pub type RawType = c_int;
-/// `fmi2StatusKind` (DoStepStatus = 0, PendingStatus, LastSuccessfulTime, Terminated).
-pub type RawStatusKind = c_int;
-
-/// `fmi2True`.
-pub const FMI2_TRUE: Boolean = 1;
-/// `fmi2False`.
-pub const FMI2_FALSE: Boolean = 0;
-/// `fmi2ModelExchange`.
-pub const FMI2_MODEL_EXCHANGE: RawType = 0;
-/// `fmi2CoSimulation`.
-pub const FMI2_CO_SIMULATION: RawType = 1;
-
-/// `fmi2CallbackLogger`: C-variadic (`..., message, ...)`).
-pub type CallbackLogger =
-    unsafe extern "C" fn(ComponentEnvironment, FmiString, RawStatus, FmiString, FmiString, ...);
-/// `fmi2CallbackAllocateMemory` (calloc semantics).
-pub type CallbackAllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
-/// `fmi2CallbackFreeMemory`.
-pub type CallbackFreeMemory = unsafe extern "C" fn(*mut c_void);
-/// `fmi2StepFinished`.
-pub type StepFinished = unsafe extern "C" fn(ComponentEnvironment, RawStatus);
-
-/// `fmi2CallbackFunctions`, field for field.
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct CallbackFunctions {
-    pub logger: Option<CallbackLogger>,
-    pub allocate_memory: Option<CallbackAllocateMemory>,
-    pub free_memory: Option<CallbackFreeMemory>,
-    pub step_finished: Option<StepFinished>,
-    pub component_environment: ComponentEnvironment,
-}
+// The C ABI is declared once, in `fmi2::abi`; these are its names in this crate (kept for the
+// callers of the raw interface).
+pub use fmi2::abi::{
+    fmi2Boolean as Boolean, fmi2Byte as Byte, fmi2CallbackAllocateMemory as CallbackAllocateMemory,
+    fmi2CallbackFreeMemory as CallbackFreeMemory, fmi2CallbackFunctions as CallbackFunctions,
+    fmi2CallbackLogger as CallbackLogger, fmi2CoSimulation as FMI2_CO_SIMULATION,
+    fmi2Component as Component, fmi2ComponentEnvironment as ComponentEnvironment,
+    fmi2FMUstate as FmuStatePtr, fmi2False as FMI2_FALSE, fmi2Integer as Integer,
+    fmi2ModelExchange as FMI2_MODEL_EXCHANGE, fmi2Real as Real, fmi2Status as RawStatus,
+    fmi2StatusKind as RawStatusKind, fmi2StepFinished as StepFinished, fmi2String as FmiString,
+    fmi2True as FMI2_TRUE, fmi2Type as RawType, fmi2ValueReference as ValueReference,
+};
 
 /// The non-variadic Rust function the C logger shim calls with the formatted message.
 pub(crate) type LogSink =

@@ -89,13 +89,12 @@ mod fmu;
 mod instance;
 mod logging;
 pub mod master;
-mod status;
 
 pub use archive::ExtractLimits;
 pub use error::{FmiError, ImportError};
+pub use fmi2::{Status, StatusKind};
 pub use fmu::{file_uri, Fmu, VarRef, PLATFORM_FOLDER};
 pub use instance::{FmuState, Instance, InstanceOptions};
 pub use logging::{orphan_log_records, take_orphan_log_records, LogCallback, LogRecord};
 pub use master::{Algorithm, Recorder, System, Value};
 pub use model_description::{Causality, TypeKind, Variability};
-pub use status::{Status, StatusKind};

@@ -13,7 +13,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, Once};
 
-use crate::status::Status;
+use fmi2::Status;
 
 /// One message an FMU sent to the logger callback.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -2,12 +2,9 @@
 //! and the FMI layer (`fmu-src`): the same rows become the runtime's [`VariableInfo`] (what
 //! may be set when), the `modelDescription.xml` and its GUID, and the HTML documentation.
 
-use fmu_src::model::{
-    capabilities, log_categories, BaseType, Causality as RtCausality, Fmi2Model,
-    Initial as RtInitial, Variability as RtVariability, VariableInfo,
-};
-use model_description::builder::{Capabilities, LogCategoryDef, ModelInfo, VarDef, VarType};
-use model_description::{build, Causality, FmiModelDescription, Initial, Variability};
+use fmu_src::model::{capabilities, log_categories, BaseType, Fmi2Model, VariableInfo};
+use model_description::builder::{LogCategoryDef, ModelInfo, VarDef, VarType};
+use model_description::{build, FmiModelDescription};
 use std::collections::HashSet;
 use std::path::Path;
 use std::sync::{Mutex, OnceLock};
@@ -31,7 +28,7 @@ pub fn intern(name: String) -> &'static str {
     s
 }
 
-/// The runtime row of a table row.
+/// The runtime row of a table row (both use the attribute enums of `fmi2`).
 pub fn variable_info(d: &VarDef) -> VariableInfo {
     let base_type = match d.ty {
         VarType::Real { .. } => BaseType::Real,
@@ -39,27 +36,8 @@ pub fn variable_info(d: &VarDef) -> VariableInfo {
         VarType::Boolean { .. } => BaseType::Boolean,
         VarType::String { .. } => BaseType::String,
     };
-    let causality = match d.causality {
-        Causality::Parameter => RtCausality::Parameter,
-        Causality::CalculatedParameter => RtCausality::CalculatedParameter,
-        Causality::Input => RtCausality::Input,
-        Causality::Output => RtCausality::Output,
-        Causality::Local => RtCausality::Local,
-        Causality::Independent => RtCausality::Independent,
-    };
-    let variability = match d.variability {
-        Variability::Constant => RtVariability::Constant,
-        Variability::Fixed => RtVariability::Fixed,
-        Variability::Tunable => RtVariability::Tunable,
-        Variability::Discrete => RtVariability::Discrete,
-        Variability::Continuous => RtVariability::Continuous,
-    };
-    let mut v = VariableInfo::new(d.name, d.vr, base_type, causality, variability);
-    v.initial = d.initial.map(|i| match i {
-        Initial::Exact => RtInitial::Exact,
-        Initial::Approx => RtInitial::Approx,
-        Initial::Calculated => RtInitial::Calculated,
-    });
+    let mut v = VariableInfo::new(d.name, d.vr, base_type, d.causality, d.variability);
+    v.initial = d.initial;
     v
 }
 
@@ -89,22 +67,9 @@ fn log_category_defs<M: Fmi2Model>() -> &'static [LogCategoryDef] {
 /// `ModelInfo` with the capability flags and log categories that the FMI layer implements
 /// for `M` (so the XML cannot claim what the binary does not do).
 pub fn model_info<M: Fmi2Model>(base: ModelInfo) -> ModelInfo {
-    let c = capabilities::<M>();
     ModelInfo {
         model_identifier: M::MODEL_IDENTIFIER,
-        capabilities: Capabilities {
-            needs_execution_tool: c.needs_execution_tool,
-            can_handle_variable_communication_step_size: c
-                .can_handle_variable_communication_step_size,
-            can_interpolate_inputs: c.can_interpolate_inputs,
-            max_output_derivative_order: c.max_output_derivative_order,
-            can_run_asynchronuously: c.can_run_asynchronuously,
-            can_be_instantiated_only_once_per_process: c.can_be_instantiated_only_once_per_process,
-            can_not_use_memory_management_functions: c.can_not_use_memory_management_functions,
-            can_get_and_set_fmu_state: c.can_get_and_set_fmu_state,
-            can_serialize_fmu_state: c.can_serialize_fmu_state,
-            provides_directional_derivative: c.provides_directional_derivative,
-        },
+        capabilities: capabilities::<M>(),
         log_categories: log_category_defs::<M>(),
         ..base
     }

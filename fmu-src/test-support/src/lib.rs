@@ -12,15 +12,8 @@
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::sync::{Mutex, MutexGuard};
 
-/// The C type of the FMI 2.0 logger callback (`fmi2CallbackLogger`).
-pub type VariadicLogger = unsafe extern "C" fn(
-    env: *mut c_void,
-    instance_name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-    ...
-);
+/// The C type of the FMI 2.0 logger callback (`fmi2CallbackLogger`, declared in `fmi2`).
+pub type VariadicLogger = fmi2::abi::fmi2CallbackLogger;
 
 type SinkFn = extern "C" fn(
     env: *mut c_void,

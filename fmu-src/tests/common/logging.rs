@@ -142,10 +142,10 @@ pub fn odd_model_messages(api: &Api) {
 pub fn null_logger_tolerated(api: &Api) {
     let callbacks = fmi2CallbackFunctions {
         logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: ptr::null_mut(),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: ptr::null_mut(),
     };
     let name = cstring("nolog");
     let guid = cstring(GUID);

@@ -220,10 +220,10 @@ pub struct Fmu {
 pub fn callbacks_for(log: &LogCapture) -> Box<fmi2CallbackFunctions> {
     Box::new(fmi2CallbackFunctions {
         logger: Some(fmu_test_support::logger()),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: log.env(),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: log.env(),
     })
 }
 

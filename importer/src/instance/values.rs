@@ -1,0 +1,127 @@
+//! `fmi2Get{Real,Integer,Boolean,String}` and `fmi2Set*`: arrays checked for equal length,
+//! booleans converted to and from `fmi2Boolean`, strings copied in and out.
+
+use std::ffi::{CStr, CString};
+use std::ptr;
+
+use fmi2::abi::fmi2_boolean as fmi_bool;
+use fmi2::Status;
+
+use super::Instance;
+use crate::error::FmiError;
+use crate::ffi::{Boolean, FmiString, FMI2_FALSE};
+
+impl Instance {
+    /// `fmi2GetReal`.
+    pub fn get_real(&self, vrs: &[u32]) -> Result<Vec<f64>, FmiError> {
+        let mut out = vec![0.0; vrs.len()];
+        self.get_real_into(vrs, &mut out)?;
+        Ok(out)
+    }
+
+    /// `fmi2GetReal` into a caller's buffer (`out.len() == vrs.len()`).
+    pub fn get_real_into(&self, vrs: &[u32], out: &mut [f64]) -> Result<Status, FmiError> {
+        self.check_len("fmi2GetReal", vrs.len(), out.len())?;
+        self.call("fmi2GetReal", |api, c| {
+            // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
+            unsafe { (api.fmi2GetReal)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+        })
+    }
+
+    /// `fmi2SetReal`.
+    pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> Result<Status, FmiError> {
+        self.check_len("fmi2SetReal", vrs.len(), values.len())?;
+        self.call("fmi2SetReal", |api, c| {
+            // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
+            unsafe { (api.fmi2SetReal)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        })
+    }
+
+    /// `fmi2GetInteger` (also for Enumeration variables).
+    pub fn get_integer(&self, vrs: &[u32]) -> Result<Vec<i32>, FmiError> {
+        let mut out = vec![0; vrs.len()];
+        self.get_integer_into(vrs, &mut out)?;
+        Ok(out)
+    }
+
+    /// `fmi2GetInteger` into a caller's buffer.
+    pub fn get_integer_into(&self, vrs: &[u32], out: &mut [i32]) -> Result<Status, FmiError> {
+        self.check_len("fmi2GetInteger", vrs.len(), out.len())?;
+        self.call("fmi2GetInteger", |api, c| {
+            // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
+            unsafe { (api.fmi2GetInteger)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+        })
+    }
+
+    /// `fmi2SetInteger`.
+    pub fn set_integer(&self, vrs: &[u32], values: &[i32]) -> Result<Status, FmiError> {
+        self.check_len("fmi2SetInteger", vrs.len(), values.len())?;
+        self.call("fmi2SetInteger", |api, c| {
+            // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
+            unsafe { (api.fmi2SetInteger)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        })
+    }
+
+    /// `fmi2GetBoolean` (any non-zero `fmi2Boolean` is `true`).
+    pub fn get_boolean(&self, vrs: &[u32]) -> Result<Vec<bool>, FmiError> {
+        let mut raw: Vec<Boolean> = vec![FMI2_FALSE; vrs.len()];
+        self.call("fmi2GetBoolean", |api, c| {
+            // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
+            unsafe { (api.fmi2GetBoolean)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) }
+        })?;
+        Ok(raw.into_iter().map(|b| b != FMI2_FALSE).collect())
+    }
+
+    /// `fmi2SetBoolean` (`true` → `fmi2True` = 1).
+    pub fn set_boolean(&self, vrs: &[u32], values: &[bool]) -> Result<Status, FmiError> {
+        self.check_len("fmi2SetBoolean", vrs.len(), values.len())?;
+        let raw: Vec<Boolean> = values.iter().map(|&b| fmi_bool(b)).collect();
+        self.call("fmi2SetBoolean", |api, c| {
+            // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
+            unsafe { (api.fmi2SetBoolean)(c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) }
+        })
+    }
+
+    /// `fmi2GetString`; the strings are copied out at once (the FMU's buffers are only valid
+    /// until its next call). Invalid UTF-8 is replaced by U+FFFD.
+    pub fn get_string(&self, vrs: &[u32]) -> Result<Vec<String>, FmiError> {
+        let mut raw: Vec<FmiString> = vec![ptr::null(); vrs.len()];
+        let mark = self.env.total();
+        self.call("fmi2GetString", |api, c| {
+            // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
+            unsafe { (api.fmi2GetString)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) }
+        })?;
+        raw.iter()
+            .zip(vrs)
+            .map(|(&p, vr)| {
+                if p.is_null() {
+                    Err(self.error(
+                        "fmi2GetString",
+                        Status::Error,
+                        Some(format!("returned NULL for value reference {vr}")),
+                        mark,
+                    ))
+                } else {
+                    // SAFETY: the FMU returned a C string that is valid until its next call;
+                    // it is copied before any other call.
+                    Ok(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+                }
+            })
+            .collect()
+    }
+
+    /// `fmi2SetString` (a value containing a NUL byte is refused without calling).
+    pub fn set_string<S: AsRef<str>>(&self, vrs: &[u32], values: &[S]) -> Result<Status, FmiError> {
+        self.check_len("fmi2SetString", vrs.len(), values.len())?;
+        let owned = values
+            .iter()
+            .map(|s| CString::new(s.as_ref()))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| self.refuse("fmi2SetString", "a value contains a NUL byte"))?;
+        let ptrs: Vec<FmiString> = owned.iter().map(|s| s.as_ptr()).collect();
+        self.call("fmi2SetString", |api, c| {
+            // SAFETY: `ptrs` holds `vrs.len()` C strings that outlive the call.
+            unsafe { (api.fmi2SetString)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }
+        })
+    }
+}
