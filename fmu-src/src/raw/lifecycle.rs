@@ -1,0 +1,326 @@
+//! The functions without an instance, creation and destruction (`fmi2Instantiate`,
+//! `fmi2FreeInstance`), `fmi2SetDebugLogging` and the lifecycle calls (`fmi2SetupExperiment`
+//! … `fmi2Reset`).
+
+use std::cell::UnsafeCell;
+use std::ffi::{c_char, CStr, CString};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use crate::abi::*;
+use crate::instance::{CtorArgs, Instance};
+use crate::logger::{Logger, LOG_STATUS_ERROR, LOG_STATUS_FATAL};
+use crate::model::{log_categories, Fmi2Model, Status};
+use crate::panic::{contain, drop_quietly, install_hook, CallGuard};
+use crate::state::Func;
+
+use super::*;
+
+/// `fmi2GetTypesPlatform`: `"default"`.
+pub fn get_types_platform() -> *const c_char {
+    fmi2TypesPlatform.as_ptr()
+}
+
+/// `fmi2GetVersion`: `"2.0"`.
+pub fn get_version() -> *const c_char {
+    fmi2Version.as_ptr()
+}
+
+// ----- creation and destruction ------------------------------------------------------------------
+
+/// `fmi2Instantiate`.
+///
+/// Returns NULL (with a logged reason where a logger is available) for: a NULL `functions`
+/// pointer (nothing to log to), a NULL, empty or all-white-space `instanceName`, `fmuType` other
+/// than `fmi2CoSimulation`, a NULL or wrong GUID, a model that rejects its arguments (e.g. the
+/// resource directory) or has an invalid variable table, and a panic. A NULL `logger` inside `functions` is
+/// accepted: that instance logs nothing.
+///
+/// # Safety
+/// `functions` must be NULL or point to a readable `fmi2CallbackFunctions` whose `logger`, if
+/// set, stays callable for the instance's life; the strings must be NULL or NUL-terminated.
+pub unsafe fn instantiate<M: Fmi2Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    install_hook();
+    let _call = CallGuard::enter();
+    if functions.is_null() || !functions.is_aligned() {
+        return std::ptr::null_mut();
+    }
+    // SAFETY: non-null, aligned, readable by the caller's contract. Copying the struct is sound
+    // for any bit pattern of the function-pointer fields other than an invalid non-null pointer,
+    // which the contract excludes.
+    let callbacks = unsafe { functions.read() };
+    let name_c: Option<CString> = if instance_name.is_null() {
+        None
+    } else {
+        // SAFETY: non-null and NUL-terminated by the caller's contract.
+        Some(unsafe { CStr::from_ptr(instance_name) }.to_owned())
+    };
+    let categories = log_categories::<M>();
+    let logger = Logger::new(
+        callbacks.logger,
+        callbacks.component_environment,
+        name_c.clone().unwrap_or_else(|| c"?".to_owned()),
+        &categories,
+        logging_on != 0,
+    );
+    let guid_c: Option<&CStr> = if fmu_guid.is_null() {
+        None
+    } else {
+        // SAFETY: non-null and NUL-terminated by the caller's contract.
+        Some(unsafe { CStr::from_ptr(fmu_guid) })
+    };
+    let location_c: Option<&CStr> = if fmu_resource_location.is_null() {
+        None
+    } else {
+        // SAFETY: non-null and NUL-terminated by the caller's contract.
+        Some(unsafe { CStr::from_ptr(fmu_resource_location) })
+    };
+
+    let attempt = contain(|| -> Result<*mut Slot<M>, String> {
+        let name_c = name_c.ok_or("instanceName is NULL")?;
+        if name_c.as_bytes().is_empty() {
+            return Err("instanceName is empty".into());
+        }
+        // FMI 2.0 §2.1.5: "must be non-empty (in other words must have at least one character
+        // that is no white space)".
+        if name_c.as_bytes().iter().all(u8::is_ascii_whitespace) {
+            return Err("instanceName has no character other than white space".into());
+        }
+        if fmu_type != fmi2CoSimulation {
+            return Err(format!(
+                "fmuType = {fmu_type} ({}): this FMU implements only Co-Simulation (fmi2CoSimulation = 1)",
+                if fmu_type == fmi2ModelExchange {
+                    "fmi2ModelExchange"
+                } else {
+                    "not an fmi2Type"
+                }
+            ));
+        }
+        let guid = guid_c
+            .ok_or("fmuGUID is NULL")?
+            .to_str()
+            .map_err(|_| "fmuGUID is not valid UTF-8".to_string())?
+            .to_string();
+        let resource_location = location_c.map(|c| c.to_string_lossy().into_owned());
+        let resource_dir = match location_c {
+            None => None,
+            Some(c) => match crate::uri::resource_dir_from_uri(c.to_bytes()) {
+                Ok(dir) => dir,
+                Err(e) => {
+                    logger.warning(format_args!(
+                        "fmi2Instantiate: {e}; continuing without a resource directory"
+                    ));
+                    None
+                }
+            },
+        };
+        let expected = M::expected_guid(resource_dir.as_deref())
+            .map_err(|e| format!("cannot determine this FMU's GUID: {e}"))?;
+        if guid != expected {
+            return Err(format!(
+                "fmuGUID \"{guid}\" does not match this FMU's GUID \"{expected}\" (the binary and modelDescription.xml do not belong together)"
+            ));
+        }
+        let ctor = CtorArgs {
+            name: name_c.to_string_lossy().into_owned(),
+            resource_location,
+            resource_dir,
+            guid,
+            visible: visible != 0,
+            logging_on: logging_on != 0,
+        };
+        let model = M::instantiate(&ctor.as_args(), &logger)
+            .map_err(|e| format!("the model refused to instantiate: {e}"))?;
+        let instance = Instance::new(ctor, model, logger.duplicate())?;
+        instance.logger.event(format_args!(
+            "instantiated {} (GUID {})",
+            M::MODEL_IDENTIFIER,
+            instance.guid()
+        ));
+        Ok(Box::into_raw(Box::new(Slot {
+            magic: AtomicU64::new(INSTANCE_MAGIC),
+            tag: type_tag::<M>(),
+            busy: AtomicBool::new(false),
+            inner: UnsafeCell::new(instance),
+        })))
+    });
+    match attempt {
+        Ok(Ok(slot)) => slot.cast(),
+        Ok(Err(message)) => {
+            let _ = contain(|| {
+                logger.emit(
+                    Status::Error,
+                    LOG_STATUS_ERROR,
+                    &format!("fmi2Instantiate: {message}"),
+                )
+            });
+            std::ptr::null_mut()
+        }
+        Err(text) => {
+            let _ = contain(|| {
+                logger.emit(
+                    Status::Fatal,
+                    LOG_STATUS_FATAL,
+                    &format!("fmi2Instantiate: panic in the FMU: {text}"),
+                )
+            });
+            std::ptr::null_mut()
+        }
+    }
+}
+
+/// `fmi2FreeInstance`. Ignores NULL and foreign pointers and an instance that is inside another
+/// call. Accepted in every state, *fatal* included. A panic in the model's destructor is
+/// contained and logged.
+///
+/// # Safety
+/// `c` must be NULL or a component of this FMU that is not used afterwards.
+pub unsafe fn free_instance<M: Fmi2Model>(c: fmi2Component) {
+    let _call = CallGuard::enter();
+    // SAFETY: forwarded contract.
+    let Some(slot) = (unsafe { Slot::<M>::from_component(c) }) else {
+        return;
+    };
+    let Some(busy) = slot.lock() else {
+        return;
+    };
+    let inner = slot.inner.get();
+    let allowed = contain(|| {
+        // SAFETY: we hold the busy flag.
+        let inst = unsafe { &mut *inner };
+        if Func::FreeInstance.allowed_in(inst.state()) {
+            inst.trace(Func::FreeInstance);
+            true
+        } else {
+            let message = illegal_call_message(Func::FreeInstance, inst.state());
+            inst.logger.emit(
+                Status::Error,
+                LOG_STATUS_ERROR,
+                &format!("fmi2FreeInstance: {message}"),
+            );
+            false
+        }
+    });
+    if allowed != Ok(true) {
+        return;
+    }
+    // Invalidate the tag first, so the pointer is recognised as dead from now on.
+    slot.magic.store(0, Ordering::Release);
+    std::mem::forget(busy);
+    // SAFETY: `c` came from `Box::into_raw` in `instantiate` (magic and tag matched), nobody else
+    // holds a reference (we held the busy flag and cleared the magic), and the importer does not
+    // use `c` after fmi2FreeInstance.
+    let boxed = unsafe { Box::from_raw(c.cast::<Slot<M>>()) };
+    let Slot { inner, .. } = *boxed;
+    let (model, logger) = inner.into_inner().into_parts();
+    if let Err(text) = contain(move || drop(model)) {
+        let _ = contain(|| {
+            logger.emit(
+                Status::Fatal,
+                LOG_STATUS_FATAL,
+                &format!("fmi2FreeInstance: panic while dropping the model: {text}"),
+            )
+        });
+    }
+    drop_quietly(logger);
+}
+
+// ----- logging and lifecycle ---------------------------------------------------------------------
+
+/// `fmi2SetDebugLogging`.
+///
+/// # Safety
+/// `c` a component of this FMU; `categories` NULL or an array of `n_categories` NULL or
+/// NUL-terminated strings.
+pub unsafe fn set_debug_logging<M: Fmi2Model>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n_categories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| -> Result<Status, String> {
+        // SAFETY: forwarded contract: `categories` holds `n_categories` pointers.
+        let cats = unsafe { input(categories, n_categories, "categories") }?;
+        let mut names: Vec<&[u8]> = Vec::with_capacity(cats.len());
+        for (i, p) in cats.iter().enumerate() {
+            if p.is_null() {
+                return Err(format!("categories[{i}] is NULL"));
+            }
+            // SAFETY: non-null and NUL-terminated by the caller's contract.
+            names.push(unsafe { CStr::from_ptr(*p) }.to_bytes());
+        }
+        inst.set_debug_logging(logging_on != 0, &names)
+    };
+    // SAFETY: forwarded contract.
+    unsafe { with_instance::<M, _>(c, Func::SetDebugLogging, body) }
+}
+
+/// `fmi2SetupExperiment`.
+///
+/// # Safety
+/// `c` a component of this FMU.
+pub unsafe fn setup_experiment<M: Fmi2Model>(
+    c: fmi2Component,
+    tolerance_defined: fmi2Boolean,
+    tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| -> Result<Status, String> {
+        inst.setup_experiment(
+            (tolerance_defined != 0).then_some(tolerance),
+            start_time,
+            (stop_time_defined != 0).then_some(stop_time),
+        )
+    };
+    // SAFETY: forwarded contract.
+    unsafe { with_instance::<M, _>(c, Func::SetupExperiment, body) }
+}
+
+/// `fmi2EnterInitializationMode`.
+///
+/// # Safety
+/// `c` a component of this FMU.
+pub unsafe fn enter_initialization_mode<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
+    let body =
+        |inst: &mut Instance<M>| -> Result<Status, String> { inst.enter_initialization_mode() };
+    // SAFETY: forwarded contract.
+    unsafe { with_instance::<M, _>(c, Func::EnterInitializationMode, body) }
+}
+
+/// `fmi2ExitInitializationMode`.
+///
+/// # Safety
+/// `c` a component of this FMU.
+pub unsafe fn exit_initialization_mode<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
+    let body =
+        |inst: &mut Instance<M>| -> Result<Status, String> { inst.exit_initialization_mode() };
+    // SAFETY: forwarded contract.
+    unsafe { with_instance::<M, _>(c, Func::ExitInitializationMode, body) }
+}
+
+/// `fmi2Terminate`.
+///
+/// # Safety
+/// `c` a component of this FMU.
+pub unsafe fn terminate<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { with_instance::<M, _>(c, Func::Terminate, |inst| inst.terminate()) }
+}
+
+/// `fmi2Reset`.
+///
+/// # Safety
+/// `c` a component of this FMU.
+pub unsafe fn reset<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { with_instance::<M, _>(c, Func::Reset, |inst| inst.reset()) }
+}

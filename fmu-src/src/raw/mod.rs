@@ -1,0 +1,144 @@
+//! The null-checked, panic-contained entry points: one generic `unsafe fn` per FMI 2.0 function.
+//!
+//! [`export_fmi2!`](crate::export_fmi2) expands into `extern "C"` functions that call these. Each
+//! one:
+//! 1. marks the thread as inside an FMI call (for the panic hook) and, for instance functions,
+//!    checks the component pointer: NULL, misaligned, or without this layer's magic tag and this
+//!    model's type tag → `fmi2Error` without touching anything (nothing to log to);
+//! 2. takes the instance's busy flag: a call that overlaps another call on the same instance
+//!    (another thread, or a logger callback calling back into the FMU) gets `fmi2Error`;
+//! 3. inside `catch_unwind`: checks the call against the state table (illegal → `fmi2Error`,
+//!    message names function and state), checks every pointer argument (NULL with a count > 0,
+//!    misaligned, input and output arrays overlapping → `fmi2Error`), then runs the operation;
+//! 4. escalates: `fmi2Error` → state *error*, `fmi2Fatal` or a caught panic → state *fatal*.
+//!
+//! The functions are `unsafe` because the importer must pass what FMI 2.0 says: valid arrays of
+//! the given lengths, NUL-terminated strings, and component/state pointers this FMU returned and
+//! did not free. What can be checked without dereferencing garbage is checked.
+//!
+//! The entry points are grouped by what they do: `lifecycle` (creation, destruction, logging
+//! settings, initialisation, reset), `values` (get/set), `fmu_state` (FMU states and their
+//! serialisation), `stepping` (derivatives, stepping, status inquiries); `slot` holds the heap
+//! blocks behind the C pointers and `args` the pointer-argument checks. This module holds the
+//! common wrapper every instance function goes through.
+
+use std::panic::{self as std_panic, AssertUnwindSafe};
+
+use crate::abi::*;
+use crate::instance::Instance;
+use crate::logger::{LOG_STATUS_ERROR, LOG_STATUS_FATAL};
+use crate::model::{Fmi2Model, Status};
+use crate::panic::{contain, describe_and_drop, CallGuard};
+use crate::state::{Func, State};
+
+mod args;
+mod fmu_state;
+mod lifecycle;
+mod slot;
+mod stepping;
+mod values;
+
+pub use fmu_state::*;
+pub use lifecycle::*;
+pub use stepping::*;
+pub use values::*;
+
+use args::*;
+use slot::*;
+
+// ----- the common wrapper ------------------------------------------------------------------------
+
+fn escalate(state: &mut State, status: Status) {
+    *state = state.escalate(status);
+}
+
+fn illegal_call_message(func: Func, state: State) -> String {
+    let allowed: Vec<&str> = func.allowed_states().iter().map(|s| s.name()).collect();
+    format!(
+        "not allowed in state {state} (allowed in: {})",
+        if allowed.is_empty() {
+            "no state".to_string()
+        } else {
+            allowed.join(", ")
+        }
+    )
+}
+
+/// Runs `body` on the instance behind `c` with every check of the module docs.
+///
+/// # Safety
+/// `c` as for [`Slot::from_component`].
+unsafe fn with_instance<M, F>(c: fmi2Component, func: Func, body: F) -> fmi2Status
+where
+    M: Fmi2Model,
+    F: FnOnce(&mut Instance<M>) -> Result<Status, String>,
+{
+    let _call = CallGuard::enter();
+    // SAFETY: forwarded contract of this function.
+    let Some(slot) = (unsafe { Slot::<M>::from_component(c) }) else {
+        return fmi2Error;
+    };
+    let Some(_busy) = slot.lock() else {
+        return fmi2Error;
+    };
+    let inner = slot.inner.get();
+    let result = std_panic::catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: we hold the busy flag, so this is the only reference to the instance.
+        let inst = unsafe { &mut *inner };
+        if !func.allowed_in(inst.state()) {
+            return Err(illegal_call_message(func, inst.state()));
+        }
+        inst.trace(func);
+        body(inst)
+    }));
+    // SAFETY: still under the busy flag; the closure and its borrow have ended.
+    let inst = unsafe { &mut *inner };
+    match result {
+        Ok(Ok(status)) => {
+            escalate(&mut inst.layer.state, status);
+            status.as_raw()
+        }
+        Ok(Err(message)) => {
+            escalate(&mut inst.layer.state, Status::Error);
+            let logger = &inst.logger;
+            let _ = contain(|| {
+                logger.emit(
+                    Status::Error,
+                    LOG_STATUS_ERROR,
+                    &format!("{func}: {message}"),
+                )
+            });
+            fmi2Error
+        }
+        Err(payload) => {
+            inst.layer.state = State::Fatal;
+            let text = describe_and_drop(payload);
+            let logger = &inst.logger;
+            let _ = contain(|| {
+                logger.emit(
+                    Status::Fatal,
+                    LOG_STATUS_FATAL,
+                    &format!(
+                        "{func}: panic in the FMU: {text}; the instance is now unusable (fatal)"
+                    ),
+                )
+            });
+            fmi2Fatal
+        }
+    }
+}
+
+// ----- for tests ---------------------------------------------------------------------------------
+
+/// The FMI state of an instance (`None` for a NULL, foreign or busy pointer). Not an FMI function:
+/// for tests and debugging of code that links this crate directly.
+///
+/// # Safety
+/// `c` as for the FMI functions.
+pub unsafe fn debug_state<M: Fmi2Model>(c: fmi2Component) -> Option<State> {
+    // SAFETY: forwarded contract.
+    let slot = unsafe { Slot::<M>::from_component(c) }?;
+    let _busy = slot.lock()?;
+    // SAFETY: we hold the busy flag.
+    Some(unsafe { &*slot.inner.get() }.state())
+}

@@ -1,0 +1,133 @@
+//! `fmi2Get{Real,Integer,Boolean,String}` and `fmi2Set*`.
+
+use std::ffi::CStr;
+
+use crate::abi::*;
+use crate::instance::Instance;
+use crate::model::{Fmi2Model, Status};
+use crate::state::Func;
+
+use super::*;
+
+macro_rules! getter {
+    ($(#[$doc:meta])* $fn:ident, $func:ident, $ty:ty, $method:ident) => {
+        $(#[$doc])*
+        ///
+        /// # Safety
+        /// `c` a component of this FMU; `vr` and `value` arrays of `nvr` elements (or NULL when
+        /// `nvr == 0`).
+        pub unsafe fn $fn<M: Fmi2Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut $ty,
+        ) -> fmi2Status {
+            let body = |inst: &mut Instance<M>| -> Result<Status, String> {
+                // SAFETY: forwarded contract: `vr` has `nvr` elements.
+                let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+                disjoint(span(value, nvr), "value[]", &[(span(vr, nvr), "vr[]")])?;
+                // SAFETY: forwarded contract: `value` has room for `nvr` elements; it does not
+                // overlap `vr` (checked above).
+                let out = unsafe { output(value, nvr, "value[]") }?;
+                inst.$method(vrs, out)
+            };
+            // SAFETY: forwarded contract.
+            unsafe { with_instance::<M, _>(c, Func::$func, body) }
+        }
+    };
+}
+
+getter!(
+    /// `fmi2GetReal`.
+    get_real, GetReal, fmi2Real, get_real
+);
+getter!(
+    /// `fmi2GetInteger`.
+    get_integer, GetInteger, fmi2Integer, get_integer
+);
+getter!(
+    /// `fmi2GetBoolean` (writes `fmi2True`/`fmi2False`).
+    get_boolean, GetBoolean, fmi2Boolean, get_boolean
+);
+getter!(
+    /// `fmi2GetString`. The returned strings stay valid until the next `fmi2GetString` on this
+    /// instance or `fmi2FreeInstance`.
+    get_string, GetString, fmi2String, get_string
+);
+
+macro_rules! setter {
+    ($(#[$doc:meta])* $fn:ident, $func:ident, $ty:ty, $method:ident) => {
+        $(#[$doc])*
+        ///
+        /// All value references are checked (known, settable in the current state) before any
+        /// value is passed to the model.
+        ///
+        /// # Safety
+        /// `c` a component of this FMU; `vr` and `value` arrays of `nvr` elements (or NULL when
+        /// `nvr == 0`).
+        pub unsafe fn $fn<M: Fmi2Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const $ty,
+        ) -> fmi2Status {
+            let body = |inst: &mut Instance<M>| -> Result<Status, String> {
+                // SAFETY: forwarded contract: `vr` has `nvr` elements.
+                let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+                // SAFETY: forwarded contract: `value` has `nvr` elements.
+                let values = unsafe { input(value, nvr, "value[]") }?;
+                inst.$method(vrs, values)
+            };
+            // SAFETY: forwarded contract.
+            unsafe { with_instance::<M, _>(c, Func::$func, body) }
+        }
+    };
+}
+
+setter!(
+    /// `fmi2SetReal`.
+    set_real, SetReal, fmi2Real, set_real
+);
+setter!(
+    /// `fmi2SetInteger`.
+    set_integer, SetInteger, fmi2Integer, set_integer
+);
+setter!(
+    /// `fmi2SetBoolean` (any non-zero value is true).
+    set_boolean, SetBoolean, fmi2Boolean, set_boolean
+);
+
+/// `fmi2SetString`. Each string must be non-NULL and valid UTF-8; all are checked before any
+/// value is passed to the model.
+///
+/// # Safety
+/// `c` a component of this FMU; `vr` and `value` arrays of `nvr` elements (or NULL when
+/// `nvr == 0`), each string NULL or NUL-terminated.
+pub unsafe fn set_string<M: Fmi2Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| -> Result<Status, String> {
+        // SAFETY: forwarded contract: `vr` has `nvr` elements.
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: forwarded contract: `value` has `nvr` elements.
+        let ptrs = unsafe { input(value, nvr, "value[]") }?;
+        let mut values: Vec<&str> = Vec::with_capacity(nvr);
+        for (i, p) in ptrs.iter().enumerate() {
+            if p.is_null() {
+                return Err(format!("value[{i}] (for vr {}) is NULL", vrs[i]));
+            }
+            // SAFETY: non-null and NUL-terminated by the caller's contract.
+            let s = unsafe { CStr::from_ptr(*p) };
+            values.push(
+                s.to_str()
+                    .map_err(|_| format!("value[{i}] (for vr {}) is not valid UTF-8", vrs[i]))?,
+            );
+        }
+        inst.set_string(vrs, &values)
+    };
+    // SAFETY: forwarded contract.
+    unsafe { with_instance::<M, _>(c, Func::SetString, body) }
+}
