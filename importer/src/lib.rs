@@ -69,7 +69,7 @@
 //! crate.
 //!
 //! ## Safety rules
-//! `unsafe` is confined to the FFI layer ([`ffi`], the call wrappers in `instance.rs`, the
+//! `unsafe` is confined to the FFI layer ([`ffi`], the call wrappers in `instance/`, the
 //! library loading in `fmu.rs`, the logger sink); every block states why it is sound. What the
 //! importer cannot guarantee is the FMU's own behaviour: the binary is native code running in
 //! this process, and a crash inside it cannot be caught. [`Fmu::raw`] exposes the resolved
