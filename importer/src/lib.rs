@@ -69,7 +69,7 @@
 //! crate.
 //!
 //! ## Safety rules
-//! `unsafe` is confined to the FFI layer ([`ffi`], the call wrappers in `instance.rs`, the
+//! `unsafe` is confined to the FFI layer ([`ffi`], the call wrappers in `instance/`, the
 //! library loading in `fmu.rs`, the logger sink); every block states why it is sound. What the
 //! importer cannot guarantee is the FMU's own behaviour: the binary is native code running in
 //! this process, and a crash inside it cannot be caught. [`Fmu::raw`] exposes the resolved
@@ -89,13 +89,12 @@ mod fmu;
 mod instance;
 mod logging;
 pub mod master;
-mod status;
 
 pub use archive::ExtractLimits;
 pub use error::{FmiError, ImportError};
+pub use fmi2::{Status, StatusKind};
 pub use fmu::{file_uri, Fmu, VarRef, PLATFORM_FOLDER};
 pub use instance::{FmuState, Instance, InstanceOptions};
 pub use logging::{orphan_log_records, take_orphan_log_records, LogCallback, LogRecord};
 pub use master::{Algorithm, Recorder, System, Value};
 pub use model_description::{Causality, TypeKind, Variability};
-pub use status::{Status, StatusKind};
