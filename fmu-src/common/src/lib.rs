@@ -1,6 +1,10 @@
 //! The bridge between an FMU's single variable table ([`VarDef`], from `model-description`)
 //! and the FMI layer (`fmu-src`): the same rows become the runtime's [`VariableInfo`] (what
 //! may be set when), the `modelDescription.xml` and its GUID, and the HTML documentation.
+//! [`variable_table!`] (module [`table`]) writes such a table, one row per variable, and the
+//! get/set dispatch and state serialisation that go with it.
+
+pub mod table;
 
 use fmu_src::model::{
     capabilities, log_categories, BaseType, Causality as RtCausality, Fmi2Model,

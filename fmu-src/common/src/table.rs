@@ -1,0 +1,636 @@
+//! One row per variable: [`variable_table!`](crate::variable_table) turns an FMU's variable
+//! table into everything that has to agree with it, so that a variable is declared once.
+//!
+//! A row names the variable's `vr` constant and value reference, its FMI name, causality, type
+//! (unit, start, min, max), its description (the row's doc comment) and the place in the model
+//! that holds its value; a settable row may name a check (`fn(&self, value) -> Result<(),
+//! String>`, run before the value is stored) and a hook (`fn(&mut self)`, run after). From the
+//! rows the macro generates
+//!
+//! - `pub mod vr`: one documented constant per row (the value reference; the offset within a
+//!   copy for rows of a [`Copies`] section), plus the items written in the invocation;
+//! - `pub fn variables(defaults) -> Vec<VarDef>`: the table in row order, which becomes
+//!   `modelDescription.xml`, its GUID, the layer's [`VariableInfo`](fmu_src::VariableInfo)s
+//!   and the documentation;
+//! - on the model, `table_get_{real,integer,string}(vr) -> Option<_>`,
+//!   `table_set_*(vr, value) -> Option<Result<(), String>>` (check, store, hook; `None`: no
+//!   settable variable of that type), `table_store_*` (store only), `table_apply_starts`
+//!   (every settable row's start value), `table_write_state` / `table_read_state` (every
+//!   settable value, section by section: Integers, then one block of Reals, then Strings, each
+//!   in value-reference order; a [`Copies`] section copy by copy) and `table_field_owner`
+//!   (the FMI name of the settable variable stored in a field of that name).
+//!
+//! Dispatch is a chain of comparisons with the value reference per base type, which the
+//! compiler turns into the same jump table a hand-written `match` gives.
+//!
+//! Sections keep the row order of the XML: a plain section `{ rows }` lists its rows once; a
+//! section `for k in C { rows }` repeats its rows for `k = 1..=count` with the numbering,
+//! names and descriptions of `C:` [`Copies`] (one row template per per-DG variable); in its
+//! places and start values `k` is the copy's number.
+//!
+//! ```
+//! use fmu_common::table::Copies;
+//! #[derive(Default)]
+//! pub struct Gain { k: f64, u: Vec<f64>, y: Vec<f64>, n: usize }
+//! pub struct Defaults { k: f64, n: usize }
+//! pub struct Channel;
+//! impl Copies for Channel {
+//!     type Model = Gain;
+//!     type Defaults = Defaults;
+//!     fn count_in(d: &Defaults) -> usize { d.n }
+//!     fn count(m: &Gain) -> usize { m.n }
+//!     fn vr(k: usize, offset: u32) -> u32 { 10 * k as u32 + offset }
+//!     fn split(m: &Gain, vr: u32) -> Option<(usize, u32)> {
+//!         let k = (vr / 10) as usize;
+//!         (1..=m.n).contains(&k).then_some((k, vr % 10))
+//!     }
+//!     fn name(base: &str, k: usize) -> String { format!("{base}_{k}") }
+//!     fn description(_: &Defaults, k: usize, what: &str) -> String { format!("channel {k}: {what}") }
+//! }
+//! impl Gain {
+//!     fn finite(&self, v: f64) -> Result<(), String> {
+//!         if v.is_finite() { Ok(()) } else { Err(format!("{v} is not finite")) }
+//!     }
+//! }
+//! fmu_common::variable_table! {
+//!     model Gain;
+//!     defaults d: Defaults;
+//!     /// Value references.
+//!     pub mod vr {}
+//!     {
+//!         /// Gain
+//!         K = 0, "k": parameter Real { unit: "1", start: d.k } => k, check finite;
+//!     }
+//!     for k in Channel {
+//!         /// input
+//!         U = 1, "u": input Real { unit: "V", start: 0.0 } => u[k - 1];
+//!         /// output, k u
+//!         Y = 2, "y": output Real { unit: "V" } => y[k - 1];
+//!     }
+//! }
+//! let d = Defaults { k: 2.0, n: 2 };
+//! let names: Vec<_> = variables(&d).iter().map(|v| (v.name, v.vr)).collect();
+//! assert_eq!(names, [("k", 0), ("u_1", 11), ("y_1", 12), ("u_2", 21), ("y_2", 22)]);
+//! let mut m = Gain { u: vec![0.0; 2], y: vec![0.0; 2], n: 2, ..Gain::default() };
+//! m.table_apply_starts(&d);
+//! assert_eq!(m.table_get_real(vr::K), Some(2.0));
+//! assert!(m.table_set_real(vr::K, f64::NAN).unwrap().is_err());
+//! assert!(m.table_set_real(Channel::vr(2, vr::U), 3.0).unwrap().is_ok());
+//! assert_eq!(m.u, [0.0, 3.0]);
+//! assert!(m.table_set_real(Channel::vr(2, vr::Y), 3.0).is_none());
+//! ```
+
+/// How a section of the table is repeated (one copy per DG, say): how many copies, and the
+/// value reference, name and description of copy `k` (`1..=count`).
+pub trait Copies {
+    /// The model the copies live in.
+    type Model;
+    /// What the start values come from.
+    type Defaults;
+    /// The number of copies described by `d` (the table's length).
+    fn count_in(d: &Self::Defaults) -> usize;
+    /// The number of copies in a model.
+    fn count(m: &Self::Model) -> usize;
+    /// The value reference of the row at `offset` in copy `k`.
+    fn vr(k: usize, offset: u32) -> u32;
+    /// `(k, offset)` of a value reference of some copy of `m`, else `None` (inverse of
+    /// [`Copies::vr`]).
+    fn split(m: &Self::Model, vr: u32) -> Option<(usize, u32)>;
+    /// The name of copy `k` of the row named `base`.
+    fn name(base: &str, k: usize) -> String;
+    /// The description of copy `k` of the row described by `what`.
+    fn description(d: &Self::Defaults, k: usize, what: &str) -> String;
+}
+
+/// What the macro's expansion refers to.
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::intern;
+    pub use fmu_src::state_io::{Reader, Writer};
+    pub use model_description::builder::{VarDef, VarType};
+
+    /// A row's description: its doc comment, which arrives as `" text"` (one space after `///`;
+    /// continuation lines are joined with that space).
+    pub fn doc_text(doc: &'static str) -> &'static str {
+        doc.strip_prefix(' ').unwrap_or(doc)
+    }
+
+    /// The settable value references of one section, per base type, in value-reference order.
+    #[derive(Default)]
+    pub struct Block {
+        pub integer: Vec<u32>,
+        pub real: Vec<u32>,
+        pub string: Vec<u32>,
+    }
+
+    impl Block {
+        pub fn sorted(mut self) -> Self {
+            self.integer.sort_unstable();
+            self.real.sort_unstable();
+            self.string.sort_unstable();
+            self
+        }
+    }
+}
+
+/// The variable table of an FMU, one row per variable: see [the module](crate::table).
+#[macro_export]
+macro_rules! variable_table {
+    (
+        model $Model:ty;
+        defaults $d:ident: $Defaults:ty;
+        $(outputs depend on $deps:expr;)?
+        $(#[$vr_meta:meta])*
+        pub mod $vr:ident { $($vr_item:item)* }
+        $($sections:tt)*
+    ) => {
+        $crate::variable_table!(@sections
+            [$Model] [$d: $Defaults] [$($deps)?] [$(#[$vr_meta])*] [$vr] [$($vr_item)*]
+            $($sections)*
+        );
+    };
+    (@sections
+        [$Model:ty] [$d:ident: $Defaults:ty] $deps:tt [$(#[$vr_meta:meta])*] [$vr:ident] [$($vr_item:item)*]
+        $(
+            $(for $k:ident in $Cp:ty)?
+            {
+                $(
+                    $(#[doc = $doc:literal])+
+                    $C:ident = $num:literal, $name:literal: $caus:ident $T:ident $targs:tt
+                        => $root:ident $(. $seg:tt)* $([$idx:expr] $(. $tail:ident)*)? $(as $conv:ty)?
+                        $(, check $check:ident)? $(, then $then:ident)?;
+                )*
+            }
+        )*
+    ) => {
+        $(#[$vr_meta])*
+        pub mod $vr {
+            $($vr_item)*
+            $($(
+                $(#[doc = $doc])+
+                pub const $C: u32 = $num;
+            )*)*
+        }
+
+        /// The variable table in the order of `modelDescription.xml`, with start values from
+        /// the defaults.
+        pub fn variables($d: &$Defaults) -> ::std::vec::Vec<$crate::table::__private::VarDef> {
+            let mut rows = ::std::vec::Vec::new();
+            $(
+                $crate::__table_vars!(rows, $d, $deps, $vr, [$($k, $Cp)?],
+                    $( ($C, $name, $caus, $T $targs, [$($doc),+]) )*);
+            )*
+            rows
+        }
+
+        #[allow(dead_code, unused_variables, unused_mut, clippy::needless_return)]
+        impl $Model {
+            /// The value of a Real variable, if the table has one at `vr`.
+            #[inline]
+            pub(crate) fn table_get_real(&self, vr: u32) -> ::core::option::Option<f64> {
+                $($crate::__table_get!(get Real, self, vr, [], $vr, flat, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
+                $($crate::__table_get!(get Real, self, vr, [], $vr, copies, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
+                ::core::option::Option::None
+            }
+
+            /// The value of an Integer variable, if the table has one at `vr`.
+            #[inline]
+            pub(crate) fn table_get_integer(&self, vr: u32) -> ::core::option::Option<i32> {
+                $($crate::__table_get!(get Integer, self, vr, [], $vr, flat, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
+                $($crate::__table_get!(get Integer, self, vr, [], $vr, copies, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
+                ::core::option::Option::None
+            }
+
+            /// The value of a String variable, if the table has one at `vr`.
+            #[inline]
+            pub(crate) fn table_get_string(&self, vr: u32) -> ::core::option::Option<&str> {
+                $($crate::__table_get!(get String, self, vr, [], $vr, flat, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
+                $($crate::__table_get!(get String, self, vr, [], $vr, copies, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
+                ::core::option::Option::None
+            }
+
+            /// Sets a settable Real variable: the row's check, the store, the row's hook.
+            /// `None`: no settable Real at `vr`.
+            #[inline]
+            pub(crate) fn table_set_real(&mut self, vr: u32, value: f64)
+                -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
+                $($crate::__table_get!(set Real, self, vr, [value], $vr, flat, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                $($crate::__table_get!(set Real, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                ::core::option::Option::None
+            }
+
+            /// Sets a settable Integer variable (see `table_set_real`).
+            pub(crate) fn table_set_integer(&mut self, vr: u32, value: i32)
+                -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
+                $($crate::__table_get!(set Integer, self, vr, [value], $vr, flat, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                $($crate::__table_get!(set Integer, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                ::core::option::Option::None
+            }
+
+            /// Sets a settable String variable (see `table_set_real`).
+            pub(crate) fn table_set_string(&mut self, vr: u32, value: &str)
+                -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
+                $($crate::__table_get!(set String, self, vr, [value], $vr, flat, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                $($crate::__table_get!(set String, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                ::core::option::Option::None
+            }
+
+            /// Stores a settable Real variable without check or hook; `false`: none at `vr`.
+            pub(crate) fn table_store_real(&mut self, vr: u32, value: f64) -> bool {
+                $($crate::__table_get!(store Real, self, vr, [value], $vr, flat, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                $($crate::__table_get!(store Real, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                false
+            }
+
+            /// Stores a settable Integer variable without check or hook.
+            pub(crate) fn table_store_integer(&mut self, vr: u32, value: i32) -> bool {
+                $($crate::__table_get!(store Integer, self, vr, [value], $vr, flat, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                $($crate::__table_get!(store Integer, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                false
+            }
+
+            /// Stores a settable String variable without check or hook.
+            pub(crate) fn table_store_string(&mut self, vr: u32, value: &str) -> bool {
+                $($crate::__table_get!(store String, self, vr, [value], $vr, flat, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                $($crate::__table_get!(store String, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
+                false
+            }
+
+            /// Stores every settable row's start value (without checks or hooks).
+            pub(crate) fn table_apply_starts(&mut self, $d: &$Defaults) {
+                $($crate::__table_starts!(self, $d, $vr, [$($k, $Cp)?],
+                    $( ($C, $caus, $T $targs) )*);)*
+            }
+
+            /// The settable value references of each section, per base type, in
+            /// value-reference order (a section of copies: copy by copy).
+            pub(crate) fn table_blocks(&self) -> ::std::vec::Vec<$crate::table::__private::Block> {
+                ::std::vec![$($crate::__table_block!(self, $vr, [$($k, $Cp)?],
+                    $( ($C, $caus, $T) )*)),*]
+            }
+
+            /// Appends every settable value (see the `table` module of `fmu-common`).
+            pub(crate) fn table_write_state(&self, w: &mut $crate::table::__private::Writer<'_>) {
+                for b in self.table_blocks() {
+                    for vr in &b.integer {
+                        w.i32(self.table_get_integer(*vr).unwrap_or_default());
+                    }
+                    if !b.real.is_empty() {
+                        let x: ::std::vec::Vec<f64> = b.real.iter()
+                            .map(|vr| self.table_get_real(*vr).unwrap_or(f64::NAN))
+                            .collect();
+                        w.f64s(&x);
+                    }
+                    for vr in &b.string {
+                        w.str(self.table_get_string(*vr).unwrap_or_default());
+                    }
+                }
+            }
+
+            /// Reads what `table_write_state` wrote and stores it (without checks or hooks).
+            pub(crate) fn table_read_state(&mut self, r: &mut $crate::table::__private::Reader<'_>)
+                -> ::core::result::Result<(), ::std::string::String> {
+                for b in self.table_blocks() {
+                    for vr in &b.integer {
+                        let x = r.i32()?;
+                        self.table_store_integer(*vr, x);
+                    }
+                    if !b.real.is_empty() {
+                        let x = r.f64s()?;
+                        if x.len() != b.real.len() {
+                            return ::core::result::Result::Err(::std::format!(
+                                "a block of {} Real values where the table has {}",
+                                x.len(),
+                                b.real.len()
+                            ));
+                        }
+                        for (vr, x) in b.real.iter().zip(x) {
+                            self.table_store_real(*vr, x);
+                        }
+                    }
+                    for vr in &b.string {
+                        let x = r.str()?.to_owned();
+                        self.table_store_string(*vr, &x);
+                    }
+                }
+                ::core::result::Result::Ok(())
+            }
+
+            /// The FMI name of the settable row (outside sections of copies) whose place
+            /// ends in a field named `field`.
+            pub(crate) fn table_field_owner(field: &str) -> ::core::option::Option<&'static str> {
+                $($crate::__table_owner!(field, [$($k, $Cp)?],
+                    $( ($name, $caus, [stringify!($root) $(, stringify!($seg))*]) )*);)*
+                ::core::option::Option::None
+            }
+        }
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_vars {
+    ($rows:ident, $d:ident, $deps:tt, $vr:ident, [],
+        $( ($C:ident, $name:literal, $caus:ident, $T:ident $targs:tt, [$($doc:literal),+]) )*) => {
+        $(
+            $rows.push($crate::__table_deps!($caus, $deps,
+                $crate::table::__private::VarDef::$caus($name, $vr::$C, $crate::__table_type!($T $targs))
+                    .describe($crate::table::__private::doc_text(::core::concat!($($doc),+)))));
+        )*
+    };
+    ($rows:ident, $d:ident, $deps:tt, $vr:ident, [$k:ident, $Cp:ty],
+        $( ($C:ident, $name:literal, $caus:ident, $T:ident $targs:tt, [$($doc:literal),+]) )*) => {
+        for $k in 1..=<$Cp as $crate::table::Copies>::count_in($d) {
+            $(
+                $rows.push($crate::__table_deps!($caus, $deps,
+                    $crate::table::__private::VarDef::$caus(
+                        $crate::table::__private::intern(<$Cp as $crate::table::Copies>::name($name, $k)),
+                        <$Cp as $crate::table::Copies>::vr($k, $vr::$C),
+                        $crate::__table_type!($T $targs),
+                    )
+                    .describe($crate::table::__private::intern(
+                        <$Cp as $crate::table::Copies>::description(
+                            $d, $k, $crate::table::__private::doc_text(::core::concat!($($doc),+))),
+                    ))));
+            )*
+        }
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_deps {
+    (output, [$deps:expr], $row:expr) => {
+        $row.depends_on($deps)
+    };
+    ($caus:ident, $deps:tt, $row:expr) => {
+        $row
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_opt {
+    () => {
+        ::core::option::Option::None
+    };
+    ($e:expr) => {
+        ::core::option::Option::Some($e)
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_type {
+    (Real { unit: $u:literal $(, start: $s:expr)? $(, min: $min:expr)? $(, max: $max:expr)? }) => {
+        $crate::table::__private::VarType::Real {
+            unit: ::core::option::Option::Some($u),
+            start: $crate::__table_opt!($($s)?),
+            min: $crate::__table_opt!($($min)?),
+            max: $crate::__table_opt!($($max)?),
+            nominal: ::core::option::Option::None,
+        }
+    };
+    (Integer { $(start: $s:expr)? $(, min: $min:expr)? $(, max: $max:expr)? }) => {
+        $crate::table::__private::VarType::Integer {
+            start: $crate::__table_opt!($($s)?),
+            min: $crate::__table_opt!($($min)?),
+            max: $crate::__table_opt!($($max)?),
+        }
+    };
+    (String { start: $s:expr }) => {
+        $crate::table::__private::VarType::String {
+            start: ::core::option::Option::Some($s),
+        }
+    };
+}
+
+/// The start value of a row (`Real`/`Integer`/`String` with `start`), for storing.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_start {
+    ($T:ident { $(unit: $u:literal,)? start: $s:expr $(, min: $min:expr)? $(, max: $max:expr)? }) => {
+        ::core::option::Option::Some($s)
+    };
+    ($T:ident $targs:tt) => {
+        ::core::option::Option::None
+    };
+}
+
+/// `code` if the two base types are the same.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_if_type {
+    (Real, Real, { $($code:tt)* }) => { $($code)* };
+    (Integer, Integer, { $($code:tt)* }) => { $($code)* };
+    (String, String, { $($code:tt)* }) => { $($code)* };
+    ($a:ident, $b:ident, $code:tt) => {};
+}
+
+/// `code` if the causality lets the environment set the variable.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_if_settable {
+    (parameter, { $($code:tt)* }) => { $($code)* };
+    (tunable_parameter, { $($code:tt)* }) => { $($code)* };
+    (input, { $($code:tt)* }) => { $($code)* };
+    ($caus:ident, $code:tt) => {};
+}
+
+/// A value as the getter of its base type returns it.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_read {
+    (String, $e:expr) => {
+        &*$e
+    };
+    ($T:ident, $e:expr) => {
+        $e
+    };
+}
+
+/// Stores a value of its base type.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_write {
+    (String, $e:expr, $v:expr) => {
+        $e = ::std::borrow::ToOwned::to_owned($v)
+    };
+    ($T:ident, $e:expr, $v:expr) => {
+        $e = $v
+    };
+}
+
+/// The dispatch of one section for `get`, `set` (check, store, hook) or `store` (store only):
+/// a plain section in the `flat` pass, a section of copies (after splitting the value
+/// reference) in the `copies` pass.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_get {
+    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, flat, [], $($rows:tt)*) => {
+        $crate::__table_get!(@rows $op $W, $s, $v, $val, $vr, $($rows)*);
+    };
+    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, flat, [$k:ident, $Cp:ty], $($rows:tt)*) => {};
+    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, copies, [], $($rows:tt)*) => {};
+    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, copies, [$k:ident, $Cp:ty], $($rows:tt)*) => {
+        if let ::core::option::Option::Some(($k, offset)) =
+            <$Cp as $crate::table::Copies>::split($s, $v)
+        {
+            $crate::__table_get!(@rows $op $W, $s, offset, $val, $vr, $($rows)*);
+        }
+    };
+    (@rows get $W:ident, $s:ident, $v:ident, [], $vr:ident,
+        $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, $check:tt, $then:tt) )*) => {
+        $(
+            $crate::__table_if_type!($W, $T, {
+                if $v == $vr::$C {
+                    return ::core::option::Option::Some($crate::__table_read!($T, $s.$($place)*));
+                }
+            });
+        )*
+    };
+    (@rows set $W:ident, $s:ident, $v:ident, [$val:ident], $vr:ident,
+        $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, [$($check:ident)?], [$($then:ident)?]) )*) => {
+        $(
+            $crate::__table_if_type!($W, $T, {
+                $crate::__table_if_settable!($caus, {
+                    if $v == $vr::$C {
+                        $(
+                            if let ::core::result::Result::Err(e) = $s.$check($val) {
+                                return ::core::option::Option::Some(::core::result::Result::Err(e));
+                            }
+                        )?
+                        $crate::__table_write!($T, $s.$($place)*, $val);
+                        $( $s.$then(); )?
+                        return ::core::option::Option::Some(::core::result::Result::Ok(()));
+                    }
+                });
+            });
+        )*
+    };
+    (@rows store $W:ident, $s:ident, $v:ident, [$val:ident], $vr:ident,
+        $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, $check:tt, $then:tt) )*) => {
+        $(
+            $crate::__table_if_type!($W, $T, {
+                $crate::__table_if_settable!($caus, {
+                    if $v == $vr::$C {
+                        $crate::__table_write!($T, $s.$($place)*, $val);
+                        return true;
+                    }
+                });
+            });
+        )*
+    };
+}
+
+/// Stores one value through the store of its base type.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_store_call {
+    (Real, $s:ident, $vr:expr, $x:expr) => {
+        $s.table_store_real($vr, $x)
+    };
+    (Integer, $s:ident, $vr:expr, $x:expr) => {
+        $s.table_store_integer($vr, $x)
+    };
+    (String, $s:ident, $vr:expr, $x:expr) => {
+        $s.table_store_string($vr, $x)
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_starts {
+    ($s:ident, $d:ident, $vr:ident, [], $( ($C:ident, $caus:ident, $T:ident $targs:tt) )*) => {
+        $(
+            $crate::__table_if_settable!($caus, {
+                if let ::core::option::Option::Some(x) = $crate::__table_start!($T $targs) {
+                    $crate::__table_store_call!($T, $s, $vr::$C, x);
+                }
+            });
+        )*
+    };
+    ($s:ident, $d:ident, $vr:ident, [$k:ident, $Cp:ty], $( ($C:ident, $caus:ident, $T:ident $targs:tt) )*) => {
+        for $k in 1..=<$Cp as $crate::table::Copies>::count_in($d) {
+            $(
+                $crate::__table_if_settable!($caus, {
+                    if let ::core::option::Option::Some(x) = $crate::__table_start!($T $targs) {
+                        $crate::__table_store_call!(
+                            $T, $s, <$Cp as $crate::table::Copies>::vr($k, $vr::$C), x);
+                    }
+                });
+            )*
+        }
+    };
+}
+
+/// Adds a value reference to the list of its base type.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_push {
+    (Real, $b:ident, $vr:expr) => {
+        $b.real.push($vr)
+    };
+    (Integer, $b:ident, $vr:expr) => {
+        $b.integer.push($vr)
+    };
+    (String, $b:ident, $vr:expr) => {
+        $b.string.push($vr)
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_block {
+    ($s:ident, $vr:ident, [], $( ($C:ident, $caus:ident, $T:ident) )*) => {{
+        let mut b = $crate::table::__private::Block::default();
+        $( $crate::__table_if_settable!($caus, { $crate::__table_push!($T, b, $vr::$C); }); )*
+        b.sorted()
+    }};
+    ($s:ident, $vr:ident, [$k:ident, $Cp:ty], $( ($C:ident, $caus:ident, $T:ident) )*) => {{
+        let mut offsets = $crate::table::__private::Block::default();
+        $( $crate::__table_if_settable!($caus, { $crate::__table_push!($T, offsets, $vr::$C); }); )*
+        let offsets = offsets.sorted();
+        let mut b = $crate::table::__private::Block::default();
+        for k in 1..=<$Cp as $crate::table::Copies>::count($s) {
+            let at = |o: &u32| <$Cp as $crate::table::Copies>::vr(k, *o);
+            b.integer.extend(offsets.integer.iter().map(at));
+            b.real.extend(offsets.real.iter().map(at));
+            b.string.extend(offsets.string.iter().map(at));
+        }
+        b
+    }};
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_owner {
+    ($field:ident, [], $( ($name:literal, $caus:ident, [$($seg:expr),*]) )*) => {
+        $(
+            $crate::__table_if_settable!($caus, {
+                if [$($seg),*].last().copied() == ::core::option::Option::Some($field) {
+                    return ::core::option::Option::Some($name);
+                }
+            });
+        )*
+    };
+    ($field:ident, [$k:ident, $Cp:ty], $($rows:tt)*) => {};
+}
