@@ -1,0 +1,96 @@
+//! What `cascade-fmu build` writes into `resources/network.json` for a string, and how the FMU
+//! reads it back: the number of DGs, their circuits and the start values of the inputs.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+pub const NETWORK_FILE: &str = "network.json";
+
+/// The string's defaults, written to `resources/network.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkDefaults {
+    pub format: String,
+    pub names: Vec<String>,
+    pub branches: Vec<BranchSpec>,
+    /// Rated PCC voltage, V (for the documentation and start values).
+    pub v_pcc_v: f64,
+    /// Nominal frequency, Hz (start value of the `omega_k` inputs).
+    pub f_nom_hz: f64,
+    /// Start values of the load inputs.
+    pub r_load_ohm: f64,
+    pub l_load_h: f64,
+}
+
+/// One DG's filter and line (SI units).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BranchSpec {
+    pub l_line_h: f64,
+    pub r_line_ohm: f64,
+    pub l_f_h: f64,
+    pub r_f_ohm: f64,
+    pub c_f_f: f64,
+    pub r_d_ohm: f64,
+}
+
+impl NetworkDefaults {
+    pub const FORMAT: &'static str = "cascade-fmu network defaults v1";
+
+    /// From a configuration; every DG needs its filter values.
+    pub fn from_config(cfg: &design::Config) -> Result<NetworkDefaults, String> {
+        let mut branches = Vec::with_capacity(cfg.dg.len());
+        for (i, d) in cfg.dg.iter().enumerate() {
+            let f = cfg.network_filter(i).map_err(|e| e.to_string())?;
+            branches.push(BranchSpec {
+                l_line_h: d.l_line_h,
+                r_line_ohm: d.r_line_ohm,
+                l_f_h: f.l_f_h,
+                r_f_ohm: f.r_f_ohm,
+                c_f_f: f.c_f_f,
+                r_d_ohm: f.r_d_ohm,
+            });
+        }
+        // Start load: half the rated power, resistive, at the rated voltage.
+        let rated = cfg.rated_load_w();
+        Ok(NetworkDefaults {
+            format: Self::FORMAT.into(),
+            names: cfg.dg.iter().map(|d| d.name.clone()).collect(),
+            branches,
+            v_pcc_v: cfg.grid.v_pcc_v,
+            f_nom_hz: cfg.f_nom_hz(),
+            r_load_ohm: cfg.grid.v_pcc_v * cfg.grid.v_pcc_v / (0.5 * rated),
+            l_load_h: 0.0,
+        })
+    }
+
+    pub fn from_json(text: &str) -> Result<NetworkDefaults, String> {
+        let d: NetworkDefaults = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        if d.format != Self::FORMAT {
+            return Err(format!(
+                "format `{}` is not `{}`",
+                design::config::one_line(&d.format),
+                Self::FORMAT
+            ));
+        }
+        if d.branches.is_empty() || d.branches.len() != d.names.len() {
+            return Err("names and branches must list the same DGs (at least one)".into());
+        }
+        Ok(d)
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("serialisable")
+    }
+
+    pub fn n(&self) -> usize {
+        self.branches.len()
+    }
+}
+
+/// `resources/network.json` of the folder the importer named.
+pub(crate) fn read_defaults(resource_dir: Option<&Path>) -> Result<NetworkDefaults, String> {
+    let dir = resource_dir.ok_or("no fmuResourceLocation given: resources/ is needed")?;
+    let text = fmu_common::read_resource(dir, NETWORK_FILE)?;
+    NetworkDefaults::from_json(&text).map_err(|e| format!("resources/{NETWORK_FILE}: {e}"))
+}

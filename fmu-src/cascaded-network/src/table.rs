@@ -1,0 +1,190 @@
+//! The variable table of `CascadedNetwork.fmu`: one row per global variable and one row
+//! template per per-DG variable (repeated for DG `k = 1..=n` as `V_ref_k`, `theta_k`, …, at
+//! value references `100·k + offset`), the only list of them. Value references,
+//! `modelDescription.xml`, start values, the get/set dispatch and the state's blocks of
+//! parameters and inputs all derive from these rows (see `fmu_common::variable_table!`);
+//! below them, the numbering of the DGs and the checks the rows name.
+
+use crate::{CascadedNetworkFmu, NetworkDefaults, H_MAX_DEFAULT_S};
+use fmu_common::table::Copies;
+use std::f64::consts::TAU;
+
+fmu_common::variable_table! {
+    model CascadedNetworkFmu;
+    defaults d: NetworkDefaults;
+
+    /// Value references: globals below 100, DG `k` (1-based) at `100·k + offset`.
+    pub mod vr {
+        /// The value references of DG `k` are `DG_STRIDE·k + offset`.
+        pub const DG_STRIDE: u32 = 100;
+
+        /// The value reference of a per-DG variable.
+        pub const fn dg(k: usize, offset: u32) -> u32 {
+            DG_STRIDE * k as u32 + offset
+        }
+    }
+
+    // The parameters and inputs of the whole string.
+    {
+        /// 1 = phasor (inputs V_ref_k, theta_k, omega_k), 2 = EMT (inputs v_ref_k)
+        FIDELITY = 0, "fidelity": parameter Integer { start: 1, min: 1, max: 2 }
+            => fidelity, check fidelity_code;
+        /// EMT: longest internal integration step (trapezoidal rule); at least 1e-9 s, at
+        /// most 1e7 internal steps per communication step
+        H_MAX = 1, "h_max": parameter Real { unit: "s", start: H_MAX_DEFAULT_S }
+            => h_max_s, check finite;
+        /// Load resistance (series R-L load at the PCC); inf = open circuit (no load), R_load =
+        /// L_load = 0 = short circuit (both warned)
+        R_LOAD = 2, "R_load": input Real { unit: "Ohm", start: d.r_load_ohm }
+            => r_load, check open_or_load_value;
+        /// Load inductance
+        L_LOAD = 3, "L_load": input Real { unit: "H", start: d.l_load_h }
+            => l_load, check load_value;
+    }
+
+    // Each DG's circuit (a parameter must be finite and >= 0) and inputs (finite).
+    for k in Dg {
+        /// line inductance
+        L_LINE = 0, "L_line": parameter Real { unit: "H", start: d.branches[k - 1].l_line_h }
+            => branches[k - 1].l_line_h, check circuit_parameter;
+        /// line resistance
+        R_LINE = 1, "R_line": parameter Real { unit: "Ohm", start: d.branches[k - 1].r_line_ohm }
+            => branches[k - 1].r_line_ohm, check circuit_parameter;
+        /// filter inductance
+        L_F = 2, "L_f": parameter Real { unit: "H", start: d.branches[k - 1].l_f_h }
+            => branches[k - 1].l_f_h, check circuit_parameter;
+        /// filter inductor resistance
+        R_F = 3, "R_f": parameter Real { unit: "Ohm", start: d.branches[k - 1].r_f_ohm }
+            => branches[k - 1].r_f_ohm, check circuit_parameter;
+        /// filter capacitance (0: no capacitor)
+        C_F = 4, "C_f": parameter Real { unit: "F", start: d.branches[k - 1].c_f_f }
+            => branches[k - 1].c_f_f, check circuit_parameter;
+        /// damping resistance in series with C_f
+        R_D = 5, "R_d": parameter Real { unit: "Ohm", start: d.branches[k - 1].r_d_ohm }
+            => branches[k - 1].r_d_ohm, check circuit_parameter;
+        /// phasor: RMS amplitude of the inverter voltage
+        V_REF = 10, "V_ref": input Real { unit: "V", start: d.v_pcc_v / d.n() as f64 }
+            => v_rms[k - 1], check finite;
+        /// phasor: phase of the inverter voltage
+        THETA = 11, "theta": input Real { unit: "rad", start: 0.0 }
+            => theta[k - 1], check finite;
+        /// angular frequency (phasor reactances and EMT meters use the mean over the DGs)
+        OMEGA = 12, "omega": input Real { unit: "rad/s", start: TAU * d.f_nom_hz }
+            => omega[k - 1], check finite;
+        /// EMT: instantaneous inverter voltage
+        V_REF_INST = 13, "v_ref": input Real { unit: "V", start: 0.0 }
+            => v_inst[k - 1], check finite;
+    }
+
+    // The string's outputs.
+    {
+        /// String current, RMS (EMT: metered)
+        I = 4, "I": output Real { unit: "A" } => out.i_rms_a;
+        /// Instantaneous string current
+        I_INST = 5, "i": output Real { unit: "A" } => out.i_inst_a;
+        /// Load voltage, RMS (EMT: metered)
+        V_PCC = 6, "V_pcc": output Real { unit: "V" } => out.v_pcc_rms_v;
+        /// Instantaneous load voltage
+        V_PCC_INST = 7, "v_pcc": output Real { unit: "V" } => out.v_pcc_inst_v;
+        /// Active power drawn by the load
+        P_LOAD = 8, "P_load": output Real { unit: "W" } => out.p_load_w;
+        /// Reactive power drawn by the load
+        Q_LOAD = 9, "Q_load": output Real { unit: "var" } => out.q_load_var;
+    }
+
+    // Each DG's outputs.
+    for k in Dg {
+        /// active power at the output terminals (EMT: metered)
+        P = 20, "P": output Real { unit: "W" } => out.p_w[k - 1];
+        /// reactive power at the output terminals (EMT: metered)
+        Q = 21, "Q": output Real { unit: "var" } => out.q_var[k - 1];
+        /// instantaneous terminal voltage
+        V_OUT = 22, "v": output Real { unit: "V" } => out.v_out_inst_v[k - 1];
+    }
+}
+
+/// The DGs of the string, `k = 1..=n`: `V_ref_k` at `vr::dg(k, vr::V_REF)`, described as
+/// `DG k (name): …`.
+pub struct Dg;
+
+impl Copies for Dg {
+    type Model = CascadedNetworkFmu;
+    type Defaults = NetworkDefaults;
+
+    fn count_in(d: &NetworkDefaults) -> usize {
+        d.n()
+    }
+
+    fn count(m: &CascadedNetworkFmu) -> usize {
+        m.n
+    }
+
+    fn vr(k: usize, offset: u32) -> u32 {
+        vr::dg(k, offset)
+    }
+
+    #[inline]
+    fn split(m: &CascadedNetworkFmu, vr: u32) -> Option<(usize, u32)> {
+        let k = (vr / vr::DG_STRIDE) as usize;
+        (k >= 1 && k <= m.n).then_some((k, vr % vr::DG_STRIDE))
+    }
+
+    fn name(base: &str, k: usize) -> String {
+        format!("{base}_{k}")
+    }
+
+    fn description(d: &NetworkDefaults, k: usize, what: &str) -> String {
+        format!("DG {k} ({}): {what}", d.names[k - 1])
+    }
+}
+
+/// `fidelity`: 1 (phasor) or 2 (EMT).
+pub(crate) fn check_fidelity(value: i32) -> Result<(), String> {
+    match value {
+        1 | 2 => Ok(()),
+        _ => Err(format!("fidelity = {value}: 1 (phasor) or 2 (EMT)")),
+    }
+}
+
+/// The checks the rows name.
+impl CascadedNetworkFmu {
+    fn fidelity_code(&self, value: i32) -> Result<(), String> {
+        check_fidelity(value)
+    }
+
+    fn finite(&self, value: f64) -> Result<(), String> {
+        if value.is_finite() {
+            Ok(())
+        } else {
+            Err(format!(
+                "value {value} is not finite (the network has no defined answer to it)"
+            ))
+        }
+    }
+
+    fn load_value(&self, value: f64) -> Result<(), String> {
+        self.finite(value)?;
+        if value < 0.0 {
+            return Err(format!(
+                "load {value} must be >= 0 (R_load = 0 and L_load = 0 is a short circuit)"
+            ));
+        }
+        Ok(())
+    }
+
+    /// A load, or `+inf`: an open circuit (no load).
+    fn open_or_load_value(&self, value: f64) -> Result<(), String> {
+        if value == f64::INFINITY {
+            return Ok(());
+        }
+        self.load_value(value)
+    }
+
+    fn circuit_parameter(&self, value: f64) -> Result<(), String> {
+        self.finite(value)?;
+        if value < 0.0 {
+            return Err(format!("circuit parameter {value} must be >= 0"));
+        }
+        Ok(())
+    }
+}
