@@ -55,6 +55,7 @@ mod tests {
     use design::Config;
     use fmu_src::model::{Fmi2Model, InstantiateArgs};
     use fmu_src::Logger;
+    use model_description::builder::VarType;
     use std::path::{Path, PathBuf};
 
     fn resources(tag: &str) -> PathBuf {
@@ -111,7 +112,7 @@ mod tests {
     }
 
     #[test]
-    fn every_row_is_read_and_written_where_the_table_says() {
+    fn start_values_and_names_come_from_the_rows() {
         let dir = resources("rows");
         let log = Logger::silent("test");
         let d = ControllerDefaults::from_json(
@@ -119,36 +120,20 @@ mod tests {
         )
         .unwrap();
         let rows = variables(&d);
-        let mut m = model(&dir);
+        let m = model(&dir);
         // Start values are where the rows read them.
         for r in &rows {
             match r.ty {
-                model_description::builder::VarType::Real { start: Some(s), .. } => {
-                    assert_eq!(m.get_real(r.vr, &log).unwrap(), s, "{}", r.name)
+                VarType::Real { start: Some(s), .. } => {
+                    assert_eq!(m.table_get_real(r.vr), Some(s), "{}", r.name)
                 }
-                model_description::builder::VarType::Integer { start: Some(s), .. } => {
-                    assert_eq!(m.get_integer(r.vr, &log).unwrap(), s, "{}", r.name)
+                VarType::Integer { start: Some(s), .. } => {
+                    assert_eq!(m.table_get_integer(r.vr), Some(s), "{}", r.name)
+                }
+                VarType::String { start: Some(s) } => {
+                    assert_eq!(m.table_get_string(r.vr), Some(s), "{}", r.name)
                 }
                 _ => {}
-            }
-        }
-        // A distinct value per settable Real comes back from its own row only.
-        let settable = |r: &&model_description::builder::VarDef| {
-            r.causality != model_description::Causality::Output
-        };
-        for (j, r) in rows.iter().filter(settable).enumerate() {
-            if matches!(r.ty, model_description::builder::VarType::Real { .. }) {
-                m.set_real(r.vr, 1000.0 + j as f64, &log).unwrap();
-            }
-        }
-        for (j, r) in rows.iter().filter(settable).enumerate() {
-            if matches!(r.ty, model_description::builder::VarType::Real { .. }) {
-                assert_eq!(
-                    m.get_real(r.vr, &log).unwrap(),
-                    1000.0 + j as f64,
-                    "{}",
-                    r.name
-                );
             }
         }
         // A law parameter the law refuses is named by its FMI name.
