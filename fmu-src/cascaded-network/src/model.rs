@@ -184,25 +184,7 @@ impl Fmi2Model for CascadedNetworkFmu {
         Ok(())
     }
 
-    fn get_real(&mut self, vr: u32, _log: &Logger) -> Result<f64, String> {
-        self.table_get_real(vr)
-            .ok_or_else(|| format!("no Real variable {vr}"))
-    }
-
-    fn set_real(&mut self, vr: u32, value: f64, _log: &Logger) -> Result<(), String> {
-        self.table_set_real(vr, value)
-            .unwrap_or_else(|| Err(format!("Real variable {vr} cannot be set")))
-    }
-
-    fn get_integer(&mut self, vr: u32, _log: &Logger) -> Result<i32, String> {
-        self.table_get_integer(vr)
-            .ok_or_else(|| format!("no Integer variable {vr}"))
-    }
-
-    fn set_integer(&mut self, vr: u32, value: i32, _log: &Logger) -> Result<(), String> {
-        self.table_set_integer(vr, value)
-            .unwrap_or_else(|| Err(format!("Integer variable {vr} cannot be set")))
-    }
+    fmu_common::table_accessors!();
 
     fn do_step(&mut self, _t: f64, h: f64, _log: &Logger) -> StepOutcome {
         let load = self.load();

@@ -20,8 +20,11 @@
 //!   in value-reference order; a [`Copies`] section copy by copy) and `table_field_owner`
 //!   (the FMI name of the settable variable stored in a field of that name).
 //!
-//! Dispatch is a chain of comparisons with the value reference per base type, which the
-//! compiler turns into the same jump table a hand-written `match` gives.
+//! Inside the model's `impl Fmi2Model`, [`table_accessors!`](crate::table_accessors) writes
+//! `get_real` … `set_string` over these.
+//!
+//! Dispatch is a `match` on the value reference per base type (one for the plain sections,
+//! one per section of copies on the offset), as a hand-written one would be.
 //!
 //! Sections keep the row order of the XML: a plain section `{ rows }` lists its rows once; a
 //! section `for k in C { rows }` repeats its rows for `k = 1..=count` with the numbering,
@@ -107,6 +110,7 @@ pub trait Copies {
 pub mod __private {
     pub use crate::intern;
     pub use fmu_src::state_io::{Reader, Writer};
+    pub use fmu_src::Logger;
     pub use model_description::builder::{VarDef, VarType};
 
     /// A row's description: its doc comment, which arrives as `" text"` (one space after `///`;
@@ -142,17 +146,17 @@ macro_rules! variable_table {
         $(outputs depend on $deps:expr;)?
         $(#[$vr_meta:meta])*
         pub mod $vr:ident { $($vr_item:item)* }
-        $($sections:tt)*
+        $( $(for $k:ident in $Cp:ty)? { $($rows:tt)* } )*
     ) => {
         $crate::variable_table!(@sections
             [$Model] [$d: $Defaults] [$($deps)?] [$(#[$vr_meta])*] [$vr] [$($vr_item)*]
-            $($sections)*
+            $( [$($k, $Cp)?] { $($rows)* } )*
         );
     };
     (@sections
         [$Model:ty] [$d:ident: $Defaults:ty] $deps:tt [$(#[$vr_meta:meta])*] [$vr:ident] [$($vr_item:item)*]
         $(
-            $(for $k:ident in $Cp:ty)?
+            $hdr:tt
             {
                 $(
                     $(#[doc = $doc:literal])+
@@ -177,7 +181,7 @@ macro_rules! variable_table {
         pub fn variables($d: &$Defaults) -> ::std::vec::Vec<$crate::table::__private::VarDef> {
             let mut rows = ::std::vec::Vec::new();
             $(
-                $crate::__table_vars!(rows, $d, $deps, $vr, [$($k, $Cp)?],
+                $crate::__table_vars!(rows, $d, $deps, $vr, $hdr,
                     $( ($C, $name, $caus, $T $targs, [$($doc),+]) )*);
             )*
             rows
@@ -188,9 +192,17 @@ macro_rules! variable_table {
             /// The value of a Real variable, if the table has one at `vr`.
             #[inline]
             pub(crate) fn table_get_real(&self, vr: u32) -> ::core::option::Option<f64> {
-                $($crate::__table_get!(get Real, self, vr, [], $vr, flat, [$($k, $Cp)?],
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
-                $($crate::__table_get!(get Real, self, vr, [], $vr, copies, [$($k, $Cp)?],
+                match vr {
+                    $($(
+                        $vr::$C if $crate::__table_same!(Real, $T) && $crate::__table_is_flat!($hdr) => {
+                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Real, $T, {
+                                return ::core::option::Option::Some($crate::__table_read!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)?));
+                            }); });
+                        }
+                    )*)*
+                    _ => {}
+                }
+                $($crate::__table_get!(get Real, self, vr, [], $vr, $hdr,
                     $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
                 ::core::option::Option::None
             }
@@ -198,9 +210,17 @@ macro_rules! variable_table {
             /// The value of an Integer variable, if the table has one at `vr`.
             #[inline]
             pub(crate) fn table_get_integer(&self, vr: u32) -> ::core::option::Option<i32> {
-                $($crate::__table_get!(get Integer, self, vr, [], $vr, flat, [$($k, $Cp)?],
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
-                $($crate::__table_get!(get Integer, self, vr, [], $vr, copies, [$($k, $Cp)?],
+                match vr {
+                    $($(
+                        $vr::$C if $crate::__table_same!(Integer, $T) && $crate::__table_is_flat!($hdr) => {
+                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Integer, $T, {
+                                return ::core::option::Option::Some($crate::__table_read!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)?));
+                            }); });
+                        }
+                    )*)*
+                    _ => {}
+                }
+                $($crate::__table_get!(get Integer, self, vr, [], $vr, $hdr,
                     $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
                 ::core::option::Option::None
             }
@@ -208,9 +228,17 @@ macro_rules! variable_table {
             /// The value of a String variable, if the table has one at `vr`.
             #[inline]
             pub(crate) fn table_get_string(&self, vr: u32) -> ::core::option::Option<&str> {
-                $($crate::__table_get!(get String, self, vr, [], $vr, flat, [$($k, $Cp)?],
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
-                $($crate::__table_get!(get String, self, vr, [], $vr, copies, [$($k, $Cp)?],
+                match vr {
+                    $($(
+                        $vr::$C if $crate::__table_same!(String, $T) && $crate::__table_is_flat!($hdr) => {
+                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(String, $T, {
+                                return ::core::option::Option::Some($crate::__table_read!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)?));
+                            }); });
+                        }
+                    )*)*
+                    _ => {}
+                }
+                $($crate::__table_get!(get String, self, vr, [], $vr, $hdr,
                     $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
                 ::core::option::Option::None
             }
@@ -220,9 +248,24 @@ macro_rules! variable_table {
             #[inline]
             pub(crate) fn table_set_real(&mut self, vr: u32, value: f64)
                 -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
-                $($crate::__table_get!(set Real, self, vr, [value], $vr, flat, [$($k, $Cp)?],
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                $($crate::__table_get!(set Real, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                match vr {
+                    $($(
+                        $vr::$C if $crate::__table_same!(Real, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
+                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Real, $T, { $crate::__table_if_settable!($caus, {
+                                $(
+                                    if let ::core::result::Result::Err(e) = self.$check(value) {
+                                        return ::core::option::Option::Some(::core::result::Result::Err(e));
+                                    }
+                                )?
+                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
+                                $( self.$then(); )?
+                                return ::core::option::Option::Some(::core::result::Result::Ok(()));
+                            }); }); });
+                        }
+                    )*)*
+                    _ => {}
+                }
+                $($crate::__table_get!(set Real, self, vr, [value], $vr, $hdr,
                     $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
                 ::core::option::Option::None
             }
@@ -230,9 +273,24 @@ macro_rules! variable_table {
             /// Sets a settable Integer variable (see `table_set_real`).
             pub(crate) fn table_set_integer(&mut self, vr: u32, value: i32)
                 -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
-                $($crate::__table_get!(set Integer, self, vr, [value], $vr, flat, [$($k, $Cp)?],
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                $($crate::__table_get!(set Integer, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                match vr {
+                    $($(
+                        $vr::$C if $crate::__table_same!(Integer, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
+                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Integer, $T, { $crate::__table_if_settable!($caus, {
+                                $(
+                                    if let ::core::result::Result::Err(e) = self.$check(value) {
+                                        return ::core::option::Option::Some(::core::result::Result::Err(e));
+                                    }
+                                )?
+                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
+                                $( self.$then(); )?
+                                return ::core::option::Option::Some(::core::result::Result::Ok(()));
+                            }); }); });
+                        }
+                    )*)*
+                    _ => {}
+                }
+                $($crate::__table_get!(set Integer, self, vr, [value], $vr, $hdr,
                     $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
                 ::core::option::Option::None
             }
@@ -240,50 +298,92 @@ macro_rules! variable_table {
             /// Sets a settable String variable (see `table_set_real`).
             pub(crate) fn table_set_string(&mut self, vr: u32, value: &str)
                 -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
-                $($crate::__table_get!(set String, self, vr, [value], $vr, flat, [$($k, $Cp)?],
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                $($crate::__table_get!(set String, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                match vr {
+                    $($(
+                        $vr::$C if $crate::__table_same!(String, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
+                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(String, $T, { $crate::__table_if_settable!($caus, {
+                                $(
+                                    if let ::core::result::Result::Err(e) = self.$check(value) {
+                                        return ::core::option::Option::Some(::core::result::Result::Err(e));
+                                    }
+                                )?
+                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
+                                $( self.$then(); )?
+                                return ::core::option::Option::Some(::core::result::Result::Ok(()));
+                            }); }); });
+                        }
+                    )*)*
+                    _ => {}
+                }
+                $($crate::__table_get!(set String, self, vr, [value], $vr, $hdr,
                     $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
                 ::core::option::Option::None
             }
 
             /// Stores a settable Real variable without check or hook; `false`: none at `vr`.
             pub(crate) fn table_store_real(&mut self, vr: u32, value: f64) -> bool {
-                $($crate::__table_get!(store Real, self, vr, [value], $vr, flat, [$($k, $Cp)?],
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                $($crate::__table_get!(store Real, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                match vr {
+                    $($(
+                        $vr::$C if $crate::__table_same!(Real, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
+                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Real, $T, { $crate::__table_if_settable!($caus, {
+                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
+                                return true;
+                            }); }); });
+                        }
+                    )*)*
+                    _ => {}
+                }
+                $($crate::__table_get!(store Real, self, vr, [value], $vr, $hdr,
                     $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
                 false
             }
 
             /// Stores a settable Integer variable without check or hook.
             pub(crate) fn table_store_integer(&mut self, vr: u32, value: i32) -> bool {
-                $($crate::__table_get!(store Integer, self, vr, [value], $vr, flat, [$($k, $Cp)?],
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                $($crate::__table_get!(store Integer, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                match vr {
+                    $($(
+                        $vr::$C if $crate::__table_same!(Integer, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
+                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Integer, $T, { $crate::__table_if_settable!($caus, {
+                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
+                                return true;
+                            }); }); });
+                        }
+                    )*)*
+                    _ => {}
+                }
+                $($crate::__table_get!(store Integer, self, vr, [value], $vr, $hdr,
                     $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
                 false
             }
 
             /// Stores a settable String variable without check or hook.
             pub(crate) fn table_store_string(&mut self, vr: u32, value: &str) -> bool {
-                $($crate::__table_get!(store String, self, vr, [value], $vr, flat, [$($k, $Cp)?],
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                $($crate::__table_get!(store String, self, vr, [value], $vr, copies, [$($k, $Cp)?],
+                match vr {
+                    $($(
+                        $vr::$C if $crate::__table_same!(String, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
+                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(String, $T, { $crate::__table_if_settable!($caus, {
+                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
+                                return true;
+                            }); }); });
+                        }
+                    )*)*
+                    _ => {}
+                }
+                $($crate::__table_get!(store String, self, vr, [value], $vr, $hdr,
                     $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
                 false
             }
 
             /// Stores every settable row's start value (without checks or hooks).
             pub(crate) fn table_apply_starts(&mut self, $d: &$Defaults) {
-                $($crate::__table_starts!(self, $d, $vr, [$($k, $Cp)?],
+                $($crate::__table_starts!(self, $d, $vr, $hdr,
                     $( ($C, $caus, $T $targs) )*);)*
             }
 
             /// The settable value references of each section, per base type, in
             /// value-reference order (a section of copies: copy by copy).
             pub(crate) fn table_blocks(&self) -> ::std::vec::Vec<$crate::table::__private::Block> {
-                ::std::vec![$($crate::__table_block!(self, $vr, [$($k, $Cp)?],
+                ::std::vec![$($crate::__table_block!(self, $vr, $hdr,
                     $( ($C, $caus, $T) )*)),*]
             }
 
@@ -337,7 +437,7 @@ macro_rules! variable_table {
             /// The FMI name of the settable row (outside sections of copies) whose place
             /// ends in a field named `field`.
             pub(crate) fn table_field_owner(field: &str) -> ::core::option::Option<&'static str> {
-                $($crate::__table_owner!(field, [$($k, $Cp)?],
+                $($crate::__table_owner!(field, $hdr,
                     $( ($name, $caus, [stringify!($root) $(, stringify!($seg))*]) )*);)*
                 ::core::option::Option::None
             }
@@ -479,18 +579,13 @@ macro_rules! __table_write {
     };
 }
 
-/// The dispatch of one section for `get`, `set` (check, store, hook) or `store` (store only):
-/// a plain section in the `flat` pass, a section of copies (after splitting the value
-/// reference) in the `copies` pass.
+/// The dispatch of one section of copies for `get`, `set` (check, store, hook) or `store`
+/// (store only), after splitting the value reference (nothing for a plain section).
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __table_get {
-    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, flat, [], $($rows:tt)*) => {
-        $crate::__table_get!(@rows $op $W, $s, $v, $val, $vr, $($rows)*);
-    };
-    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, flat, [$k:ident, $Cp:ty], $($rows:tt)*) => {};
-    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, copies, [], $($rows:tt)*) => {};
-    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, copies, [$k:ident, $Cp:ty], $($rows:tt)*) => {
+    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, [], $($rows:tt)*) => {};
+    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, [$k:ident, $Cp:ty], $($rows:tt)*) => {
         if let ::core::option::Option::Some(($k, offset)) =
             <$Cp as $crate::table::Copies>::split($s, $v)
         {
@@ -499,20 +594,23 @@ macro_rules! __table_get {
     };
     (@rows get $W:ident, $s:ident, $v:ident, [], $vr:ident,
         $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, $check:tt, $then:tt) )*) => {
-        $(
-            $crate::__table_if_type!($W, $T, {
-                if $v == $vr::$C {
-                    return ::core::option::Option::Some($crate::__table_read!($T, $s.$($place)*));
+        match $v {
+            $(
+                $vr::$C if $crate::__table_same!($W, $T) => {
+                    $crate::__table_if_type!($W, $T, {
+                        return ::core::option::Option::Some($crate::__table_read!($T, $s.$($place)*));
+                    });
                 }
-            });
-        )*
+            )*
+            _ => {}
+        }
     };
     (@rows set $W:ident, $s:ident, $v:ident, [$val:ident], $vr:ident,
         $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, [$($check:ident)?], [$($then:ident)?]) )*) => {
-        $(
-            $crate::__table_if_type!($W, $T, {
-                $crate::__table_if_settable!($caus, {
-                    if $v == $vr::$C {
+        match $v {
+            $(
+                $vr::$C if $crate::__table_same!($W, $T) && $crate::__table_settable!($caus) => {
+                    $crate::__table_if_type!($W, $T, { $crate::__table_if_settable!($caus, {
                         $(
                             if let ::core::result::Result::Err(e) = $s.$check($val) {
                                 return ::core::option::Option::Some(::core::result::Result::Err(e));
@@ -521,24 +619,83 @@ macro_rules! __table_get {
                         $crate::__table_write!($T, $s.$($place)*, $val);
                         $( $s.$then(); )?
                         return ::core::option::Option::Some(::core::result::Result::Ok(()));
-                    }
-                });
-            });
-        )*
+                    }); });
+                }
+            )*
+            _ => {}
+        }
     };
     (@rows store $W:ident, $s:ident, $v:ident, [$val:ident], $vr:ident,
         $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, $check:tt, $then:tt) )*) => {
-        $(
-            $crate::__table_if_type!($W, $T, {
-                $crate::__table_if_settable!($caus, {
-                    if $v == $vr::$C {
+        match $v {
+            $(
+                $vr::$C if $crate::__table_same!($W, $T) && $crate::__table_settable!($caus) => {
+                    $crate::__table_if_type!($W, $T, { $crate::__table_if_settable!($caus, {
                         $crate::__table_write!($T, $s.$($place)*, $val);
                         return true;
-                    }
-                });
-            });
-        )*
+                    }); });
+                }
+            )*
+            _ => {}
+        }
     };
+}
+
+/// `true` if the two base types are the same (a guard: the arm's value reference is of the
+/// type the getter or setter serves).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_same {
+    (Real, Real) => {
+        true
+    };
+    (Integer, Integer) => {
+        true
+    };
+    (String, String) => {
+        true
+    };
+    ($a:ident, $b:ident) => {
+        false
+    };
+}
+
+/// `true` if the causality lets the environment set the variable.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_settable {
+    (parameter) => {
+        true
+    };
+    (tunable_parameter) => {
+        true
+    };
+    (input) => {
+        true
+    };
+    ($caus:ident) => {
+        false
+    };
+}
+
+/// `true` for a plain section (its rows are dispatched by value reference directly).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_is_flat {
+    ([]) => {
+        true
+    };
+    ([$($hdr:tt)*]) => {
+        false
+    };
+}
+
+/// `code` for a plain section (the rows of a section of copies name `k`).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_if_flat {
+    ([], { $($code:tt)* }) => { $($code)* };
+    ([$($hdr:tt)*], $code:tt) => {};
 }
 
 /// Stores one value through the store of its base type.
@@ -633,4 +790,73 @@ macro_rules! __table_owner {
         )*
     };
     ($field:ident, [$k:ident, $Cp:ty], $($rows:tt)*) => {};
+}
+
+/// Inside `impl Fmi2Model for M`: `get_real`, `set_real`, `get_integer`, `set_integer`,
+/// `get_string` and `set_string` over the `table_*` methods of `M`'s
+/// [`variable_table!`](crate::variable_table).
+#[macro_export]
+macro_rules! table_accessors {
+    () => {
+        fn get_real(
+            &mut self,
+            vr: u32,
+            _log: &$crate::table::__private::Logger,
+        ) -> ::core::result::Result<f64, ::std::string::String> {
+            self.table_get_real(vr)
+                .ok_or_else(|| ::std::format!("no Real variable with value reference {vr}"))
+        }
+
+        fn set_real(
+            &mut self,
+            vr: u32,
+            value: f64,
+            _log: &$crate::table::__private::Logger,
+        ) -> ::core::result::Result<(), ::std::string::String> {
+            self.table_set_real(vr, value).unwrap_or_else(|| {
+                ::core::result::Result::Err(::std::format!("Real variable {vr} cannot be set"))
+            })
+        }
+
+        fn get_integer(
+            &mut self,
+            vr: u32,
+            _log: &$crate::table::__private::Logger,
+        ) -> ::core::result::Result<i32, ::std::string::String> {
+            self.table_get_integer(vr)
+                .ok_or_else(|| ::std::format!("no Integer variable with value reference {vr}"))
+        }
+
+        fn set_integer(
+            &mut self,
+            vr: u32,
+            value: i32,
+            _log: &$crate::table::__private::Logger,
+        ) -> ::core::result::Result<(), ::std::string::String> {
+            self.table_set_integer(vr, value).unwrap_or_else(|| {
+                ::core::result::Result::Err(::std::format!("Integer variable {vr} cannot be set"))
+            })
+        }
+
+        fn get_string(
+            &mut self,
+            vr: u32,
+            _log: &$crate::table::__private::Logger,
+        ) -> ::core::result::Result<::std::borrow::Cow<'_, str>, ::std::string::String> {
+            self.table_get_string(vr)
+                .map(::std::borrow::Cow::Borrowed)
+                .ok_or_else(|| ::std::format!("no String variable with value reference {vr}"))
+        }
+
+        fn set_string(
+            &mut self,
+            vr: u32,
+            value: &str,
+            _log: &$crate::table::__private::Logger,
+        ) -> ::core::result::Result<(), ::std::string::String> {
+            self.table_set_string(vr, value).unwrap_or_else(|| {
+                ::core::result::Result::Err(::std::format!("String variable {vr} cannot be set"))
+            })
+        }
+    };
 }
