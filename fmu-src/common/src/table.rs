@@ -24,7 +24,8 @@
 //! `get_real` … `set_string` over these.
 //!
 //! Dispatch is a `match` on the value reference per base type (one for the plain sections,
-//! one per section of copies on the offset), as a hand-written one would be.
+//! one per section of copies on the offset), as a hand-written one would be, and the getters
+//! and setters are always inlined into the FMI layer's `fmi2Get*`/`fmi2Set*`.
 //!
 //! Sections keep the row order of the XML: a plain section `{ rows }` lists its rows once; a
 //! section `for k in C { rows }` repeats its rows for `k = 1..=count` with the numbering,
@@ -82,6 +83,8 @@
 //! assert_eq!(m.u, [0.0, 3.0]);
 //! assert!(m.table_set_real(Channel::vr(2, vr::Y), 3.0).is_none());
 //! ```
+
+mod parts;
 
 /// How a section of the table is repeated (one copy per DG, say): how many copies, and the
 /// value reference, name and description of copy `k` (`1..=count`).
@@ -190,7 +193,7 @@ macro_rules! variable_table {
         #[allow(dead_code, unused_variables, unused_mut, clippy::needless_return)]
         impl $Model {
             /// The value of a Real variable, if the table has one at `vr`.
-            #[inline]
+            #[inline(always)]
             pub(crate) fn table_get_real(&self, vr: u32) -> ::core::option::Option<f64> {
                 match vr {
                     $($(
@@ -208,7 +211,7 @@ macro_rules! variable_table {
             }
 
             /// The value of an Integer variable, if the table has one at `vr`.
-            #[inline]
+            #[inline(always)]
             pub(crate) fn table_get_integer(&self, vr: u32) -> ::core::option::Option<i32> {
                 match vr {
                     $($(
@@ -226,7 +229,7 @@ macro_rules! variable_table {
             }
 
             /// The value of a String variable, if the table has one at `vr`.
-            #[inline]
+            #[inline(always)]
             pub(crate) fn table_get_string(&self, vr: u32) -> ::core::option::Option<&str> {
                 match vr {
                     $($(
@@ -245,7 +248,7 @@ macro_rules! variable_table {
 
             /// Sets a settable Real variable: the row's check, the store, the row's hook.
             /// `None`: no settable Real at `vr`.
-            #[inline]
+            #[inline(always)]
             pub(crate) fn table_set_real(&mut self, vr: u32, value: f64)
                 -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
                 match vr {
@@ -271,6 +274,7 @@ macro_rules! variable_table {
             }
 
             /// Sets a settable Integer variable (see `table_set_real`).
+            #[inline(always)]
             pub(crate) fn table_set_integer(&mut self, vr: u32, value: i32)
                 -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
                 match vr {
@@ -296,6 +300,7 @@ macro_rules! variable_table {
             }
 
             /// Sets a settable String variable (see `table_set_real`).
+            #[inline(always)]
             pub(crate) fn table_set_string(&mut self, vr: u32, value: &str)
                 -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
                 match vr {
@@ -443,353 +448,6 @@ macro_rules! variable_table {
             }
         }
     };
-}
-
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_vars {
-    ($rows:ident, $d:ident, $deps:tt, $vr:ident, [],
-        $( ($C:ident, $name:literal, $caus:ident, $T:ident $targs:tt, [$($doc:literal),+]) )*) => {
-        $(
-            $rows.push($crate::__table_deps!($caus, $deps,
-                $crate::table::__private::VarDef::$caus($name, $vr::$C, $crate::__table_type!($T $targs))
-                    .describe($crate::table::__private::doc_text(::core::concat!($($doc),+)))));
-        )*
-    };
-    ($rows:ident, $d:ident, $deps:tt, $vr:ident, [$k:ident, $Cp:ty],
-        $( ($C:ident, $name:literal, $caus:ident, $T:ident $targs:tt, [$($doc:literal),+]) )*) => {
-        for $k in 1..=<$Cp as $crate::table::Copies>::count_in($d) {
-            $(
-                $rows.push($crate::__table_deps!($caus, $deps,
-                    $crate::table::__private::VarDef::$caus(
-                        $crate::table::__private::intern(<$Cp as $crate::table::Copies>::name($name, $k)),
-                        <$Cp as $crate::table::Copies>::vr($k, $vr::$C),
-                        $crate::__table_type!($T $targs),
-                    )
-                    .describe($crate::table::__private::intern(
-                        <$Cp as $crate::table::Copies>::description(
-                            $d, $k, $crate::table::__private::doc_text(::core::concat!($($doc),+))),
-                    ))));
-            )*
-        }
-    };
-}
-
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_deps {
-    (output, [$deps:expr], $row:expr) => {
-        $row.depends_on($deps)
-    };
-    ($caus:ident, $deps:tt, $row:expr) => {
-        $row
-    };
-}
-
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_opt {
-    () => {
-        ::core::option::Option::None
-    };
-    ($e:expr) => {
-        ::core::option::Option::Some($e)
-    };
-}
-
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_type {
-    (Real { unit: $u:literal $(, start: $s:expr)? $(, min: $min:expr)? $(, max: $max:expr)? }) => {
-        $crate::table::__private::VarType::Real {
-            unit: ::core::option::Option::Some($u),
-            start: $crate::__table_opt!($($s)?),
-            min: $crate::__table_opt!($($min)?),
-            max: $crate::__table_opt!($($max)?),
-            nominal: ::core::option::Option::None,
-        }
-    };
-    (Integer { $(start: $s:expr)? $(, min: $min:expr)? $(, max: $max:expr)? }) => {
-        $crate::table::__private::VarType::Integer {
-            start: $crate::__table_opt!($($s)?),
-            min: $crate::__table_opt!($($min)?),
-            max: $crate::__table_opt!($($max)?),
-        }
-    };
-    (String { start: $s:expr }) => {
-        $crate::table::__private::VarType::String {
-            start: ::core::option::Option::Some($s),
-        }
-    };
-}
-
-/// The start value of a row (`Real`/`Integer`/`String` with `start`), for storing.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_start {
-    ($T:ident { $(unit: $u:literal,)? start: $s:expr $(, min: $min:expr)? $(, max: $max:expr)? }) => {
-        ::core::option::Option::Some($s)
-    };
-    ($T:ident $targs:tt) => {
-        ::core::option::Option::None
-    };
-}
-
-/// `code` if the two base types are the same.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_if_type {
-    (Real, Real, { $($code:tt)* }) => { $($code)* };
-    (Integer, Integer, { $($code:tt)* }) => { $($code)* };
-    (String, String, { $($code:tt)* }) => { $($code)* };
-    ($a:ident, $b:ident, $code:tt) => {};
-}
-
-/// `code` if the causality lets the environment set the variable.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_if_settable {
-    (parameter, { $($code:tt)* }) => { $($code)* };
-    (tunable_parameter, { $($code:tt)* }) => { $($code)* };
-    (input, { $($code:tt)* }) => { $($code)* };
-    ($caus:ident, $code:tt) => {};
-}
-
-/// A value as the getter of its base type returns it.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_read {
-    (String, $e:expr) => {
-        &*$e
-    };
-    ($T:ident, $e:expr) => {
-        $e
-    };
-}
-
-/// Stores a value of its base type.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_write {
-    (String, $e:expr, $v:expr) => {
-        $e = ::std::borrow::ToOwned::to_owned($v)
-    };
-    ($T:ident, $e:expr, $v:expr) => {
-        $e = $v
-    };
-}
-
-/// The dispatch of one section of copies for `get`, `set` (check, store, hook) or `store`
-/// (store only), after splitting the value reference (nothing for a plain section).
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_get {
-    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, [], $($rows:tt)*) => {};
-    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, [$k:ident, $Cp:ty], $($rows:tt)*) => {
-        if let ::core::option::Option::Some(($k, offset)) =
-            <$Cp as $crate::table::Copies>::split($s, $v)
-        {
-            $crate::__table_get!(@rows $op $W, $s, offset, $val, $vr, $($rows)*);
-        }
-    };
-    (@rows get $W:ident, $s:ident, $v:ident, [], $vr:ident,
-        $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, $check:tt, $then:tt) )*) => {
-        match $v {
-            $(
-                $vr::$C if $crate::__table_same!($W, $T) => {
-                    $crate::__table_if_type!($W, $T, {
-                        return ::core::option::Option::Some($crate::__table_read!($T, $s.$($place)*));
-                    });
-                }
-            )*
-            _ => {}
-        }
-    };
-    (@rows set $W:ident, $s:ident, $v:ident, [$val:ident], $vr:ident,
-        $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, [$($check:ident)?], [$($then:ident)?]) )*) => {
-        match $v {
-            $(
-                $vr::$C if $crate::__table_same!($W, $T) && $crate::__table_settable!($caus) => {
-                    $crate::__table_if_type!($W, $T, { $crate::__table_if_settable!($caus, {
-                        $(
-                            if let ::core::result::Result::Err(e) = $s.$check($val) {
-                                return ::core::option::Option::Some(::core::result::Result::Err(e));
-                            }
-                        )?
-                        $crate::__table_write!($T, $s.$($place)*, $val);
-                        $( $s.$then(); )?
-                        return ::core::option::Option::Some(::core::result::Result::Ok(()));
-                    }); });
-                }
-            )*
-            _ => {}
-        }
-    };
-    (@rows store $W:ident, $s:ident, $v:ident, [$val:ident], $vr:ident,
-        $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, $check:tt, $then:tt) )*) => {
-        match $v {
-            $(
-                $vr::$C if $crate::__table_same!($W, $T) && $crate::__table_settable!($caus) => {
-                    $crate::__table_if_type!($W, $T, { $crate::__table_if_settable!($caus, {
-                        $crate::__table_write!($T, $s.$($place)*, $val);
-                        return true;
-                    }); });
-                }
-            )*
-            _ => {}
-        }
-    };
-}
-
-/// `true` if the two base types are the same (a guard: the arm's value reference is of the
-/// type the getter or setter serves).
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_same {
-    (Real, Real) => {
-        true
-    };
-    (Integer, Integer) => {
-        true
-    };
-    (String, String) => {
-        true
-    };
-    ($a:ident, $b:ident) => {
-        false
-    };
-}
-
-/// `true` if the causality lets the environment set the variable.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_settable {
-    (parameter) => {
-        true
-    };
-    (tunable_parameter) => {
-        true
-    };
-    (input) => {
-        true
-    };
-    ($caus:ident) => {
-        false
-    };
-}
-
-/// `true` for a plain section (its rows are dispatched by value reference directly).
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_is_flat {
-    ([]) => {
-        true
-    };
-    ([$($hdr:tt)*]) => {
-        false
-    };
-}
-
-/// `code` for a plain section (the rows of a section of copies name `k`).
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_if_flat {
-    ([], { $($code:tt)* }) => { $($code)* };
-    ([$($hdr:tt)*], $code:tt) => {};
-}
-
-/// Stores one value through the store of its base type.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_store_call {
-    (Real, $s:ident, $vr:expr, $x:expr) => {
-        $s.table_store_real($vr, $x)
-    };
-    (Integer, $s:ident, $vr:expr, $x:expr) => {
-        $s.table_store_integer($vr, $x)
-    };
-    (String, $s:ident, $vr:expr, $x:expr) => {
-        $s.table_store_string($vr, $x)
-    };
-}
-
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_starts {
-    ($s:ident, $d:ident, $vr:ident, [], $( ($C:ident, $caus:ident, $T:ident $targs:tt) )*) => {
-        $(
-            $crate::__table_if_settable!($caus, {
-                if let ::core::option::Option::Some(x) = $crate::__table_start!($T $targs) {
-                    $crate::__table_store_call!($T, $s, $vr::$C, x);
-                }
-            });
-        )*
-    };
-    ($s:ident, $d:ident, $vr:ident, [$k:ident, $Cp:ty], $( ($C:ident, $caus:ident, $T:ident $targs:tt) )*) => {
-        for $k in 1..=<$Cp as $crate::table::Copies>::count_in($d) {
-            $(
-                $crate::__table_if_settable!($caus, {
-                    if let ::core::option::Option::Some(x) = $crate::__table_start!($T $targs) {
-                        $crate::__table_store_call!(
-                            $T, $s, <$Cp as $crate::table::Copies>::vr($k, $vr::$C), x);
-                    }
-                });
-            )*
-        }
-    };
-}
-
-/// Adds a value reference to the list of its base type.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_push {
-    (Real, $b:ident, $vr:expr) => {
-        $b.real.push($vr)
-    };
-    (Integer, $b:ident, $vr:expr) => {
-        $b.integer.push($vr)
-    };
-    (String, $b:ident, $vr:expr) => {
-        $b.string.push($vr)
-    };
-}
-
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_block {
-    ($s:ident, $vr:ident, [], $( ($C:ident, $caus:ident, $T:ident) )*) => {{
-        let mut b = $crate::table::__private::Block::default();
-        $( $crate::__table_if_settable!($caus, { $crate::__table_push!($T, b, $vr::$C); }); )*
-        b.sorted()
-    }};
-    ($s:ident, $vr:ident, [$k:ident, $Cp:ty], $( ($C:ident, $caus:ident, $T:ident) )*) => {{
-        let mut offsets = $crate::table::__private::Block::default();
-        $( $crate::__table_if_settable!($caus, { $crate::__table_push!($T, offsets, $vr::$C); }); )*
-        let offsets = offsets.sorted();
-        let mut b = $crate::table::__private::Block::default();
-        for k in 1..=<$Cp as $crate::table::Copies>::count($s) {
-            let at = |o: &u32| <$Cp as $crate::table::Copies>::vr(k, *o);
-            b.integer.extend(offsets.integer.iter().map(at));
-            b.real.extend(offsets.real.iter().map(at));
-            b.string.extend(offsets.string.iter().map(at));
-        }
-        b
-    }};
-}
-
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __table_owner {
-    ($field:ident, [], $( ($name:literal, $caus:ident, [$($seg:expr),*]) )*) => {
-        $(
-            $crate::__table_if_settable!($caus, {
-                if [$($seg),*].last().copied() == ::core::option::Option::Some($field) {
-                    return ::core::option::Option::Some($name);
-                }
-            });
-        )*
-    };
-    ($field:ident, [$k:ident, $Cp:ty], $($rows:tt)*) => {};
 }
 
 /// Inside `impl Fmi2Model for M`: `get_real`, `set_real`, `get_integer`, `set_integer`,
