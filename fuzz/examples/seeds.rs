@@ -4,9 +4,9 @@
 //! `cargo run --manifest-path fuzz/Cargo.toml --example seeds -- fuzz/corpus/fmu_state`
 
 use cascade_fuzz::{layer_at, models};
-use fmu_src::model::Fmi2Model;
-use fmu_src::snapshot::serialize;
-use fmu_src::State;
+use fmi_export::model::Fmi2Model;
+use fmi_export::snapshot::serialize;
+use fmi_export::State;
 use std::path::PathBuf;
 
 fn main() {
@@ -20,7 +20,7 @@ fn main() {
         std::fs::write(dir.join(name), v).expect("write a seed");
         n += 1;
     };
-    let fresh = fmu_src::snapshot::LayerState::fresh();
+    let fresh = fmi_export::snapshot::LayerState::fresh();
     for (k, dg) in m.dg.iter().enumerate() {
         let layer = if k == 0 { fresh } else { layer_at(0.005) };
         let rec = serialize(&m.dg_guid, &layer, dg);

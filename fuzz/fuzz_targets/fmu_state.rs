@@ -12,8 +12,8 @@
 #![no_main]
 
 use cascade_fuzz::{layer_at, log, models, outputs, read_all, DT};
-use fmu_src::model::{Fmi2Model, StepOutcome};
-use fmu_src::snapshot::{deserialize, encode, serialize};
+use fmi_export::model::{Fmi2Model, StepOutcome};
+use fmi_export::snapshot::{deserialize, encode, serialize};
 use libfuzzer_sys::fuzz_target;
 
 fn check<M: Fmi2Model>(base: &M, guid: &str, payload_only: bool, bytes: &[u8]) {

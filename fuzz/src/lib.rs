@@ -2,16 +2,18 @@
 //! are instantiated from, and models in the states an importer meets them in.
 //!
 //! Everything here calls the project's safe Rust API: the targets run the same code as
-//! `fmi2DeSerializeFMUstate` (`fmu_src::snapshot::deserialize`), `cascade-fmu`'s configuration
+//! `fmi2DeSerializeFMUstate` (`fmi_export::snapshot::deserialize`), `cascade-fmu`'s configuration
 //! reader (`design::Config::from_toml_str`) and the dispatch-table reader of DgController.fmu
 //! (`design::DispatchTable::from_json`), without the C boundary.
+
+#![forbid(unsafe_code)]
 
 use cascaded_network::{CascadedNetworkFmu, NetworkDefaults, NETWORK_FILE};
 use design::Config;
 use dg_controller::{ControllerDefaults, DgControllerFmu, DEFAULTS_FILE, TABLE_FILE};
-use fmu_src::model::{BaseType, Causality, Fmi2Model, InstantiateArgs, StepOutcome};
-use fmu_src::snapshot::LayerState;
-use fmu_src::{Logger, State};
+use fmi_export::model::{BaseType, Causality, Fmi2Model, InstantiateArgs, StepOutcome};
+use fmi_export::snapshot::LayerState;
+use fmi_export::{Logger, State};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 

@@ -6,7 +6,7 @@
 //!
 //! Steppers: the native loop ([`Loop`](crate::Loop), with the core law or any other
 //! [`Law`](crate::Law), e.g. the stability analysis' extended law) and the co-simulation of the
-//! packaged FMUs (in the `packaging` crate, next to the FMUs' wiring).
+//! packaged FMUs (in the `cascade-fmu` crate, `cli/`, next to the FMUs' wiring).
 
 /// What every DG and the network show at one instant.
 #[derive(Clone, Debug, PartialEq)]

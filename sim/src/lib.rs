@@ -6,13 +6,15 @@
 //! - [`native`]: the [`Plant`] and the native [`Loop`] — the controller core (or any [`Law`])
 //!   and the network physics, in the order of a Gauss–Seidel co-simulation master with the
 //!   controllers first; the co-simulation of the packaged FMUs (another stepper, in
-//!   `packaging`) gives the same numbers.
+//!   `cascade-fmu`, `cli/`) gives the same numbers.
 //! - [`trace`] and [`summary`]: `results.csv` ([`TraceRecorder`], with the dense windows
 //!   around EMT load steps) and `summary.json` ([`Summaries`]), observers of any stepper.
 //! - [`scenario`]: the scenario files.
 //!
 //! [`record`] runs any stepper over a scenario with the trace, the summaries and progress;
 //! [`run`] does so with the native loop.
+
+#![forbid(unsafe_code)]
 
 pub mod csv;
 pub mod driver;

@@ -1,4 +1,4 @@
-//! Per-interval steady state (`summary.json`, DESIGN.md §4): [`summarise`] of a snapshot, and
+//! Per-interval steady state (`summary.json`, `docs/design.md` §8.2): [`summarise`] of a snapshot, and
 //! the [`Summaries`] observer that takes one at the end of each load interval of a run.
 
 use crate::driver::{Observer, Snapshot, Stepper};

@@ -15,7 +15,7 @@ fn plant() -> Plant {
 /// Case 1 as the paper runs it (1 s per load) and Case 2's comparison: every DG inside
 /// [49, 51] Hz, and the proposed scheme's TAGC below proportional sharing's at every load.
 /// With DGs starting in phase they are not yet synchronised after 1 s (the phase mode is
-/// slow, see DESIGN.md §1): the summary says so rather than hiding it.
+/// slow, see docs/design.md §11.7): the summary says so rather than hiding it.
 #[test]
 fn case1_three_seconds_both_fidelities() {
     let p = plant();

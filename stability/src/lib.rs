@@ -6,12 +6,12 @@
 //! # Units
 //! `f` in Hz, `h` in Hz per unit of `S_base` (VA), `dδ/dt = 2π f` with `δ` in rad (the core
 //! law keeps `θ = δ/2π` in turns), powers in W and var, time in s, eigenvalues in 1/s. So
-//! `Δδ̇_i = 2π·h/(φ_i·S_base)·ΔP_i,f` (`DESIGN.md` §1).
+//! `Δδ̇_i = 2π·h/(φ_i·S_base)·ΔP_i,f` (`docs/design.md` §1.1).
 //!
 //! # Models
 //! State `X = [ΔP_f(n), ΔQ_f(n), Δδ(n)]` for both (`+ Δψ_f(n)` with a phase-rate term).
 //!
-//! * [`Model::Paper`] ([`paper`]): eqs. (21)–(26) with `DESIGN.md` §1's corrections — the
+//! * [`Model::Paper`] ([`paper`]): eqs. (21)–(26) with `docs/design.md` §5.2's corrections — the
 //!   lower-left block is `T_δ = (2π h/S_base)·T_φ`, `T_φ = diag(1/φ_i)` (eq. 26 prints an
 //!   undefined `T_δ` where eq. 23 has `h·T_φ`), and the upper blocks carry the factor `w_c` of
 //!   eqs. (21)–(22) that eq. (26) drops. `φ_i`, `V_i = φ_i V_PCC` and the network frequency are

@@ -1,4 +1,4 @@
-//! The paper's small-signal model, eqs. (21)–(26), as corrected in `DESIGN.md` §1.
+//! The paper's small-signal model, eqs. (21)–(26), as corrected in `docs/design.md` §5.2 (the paper's errors: §11.3).
 //!
 //! State `X = [ΔP_f(n), ΔQ_f(n), Δδ(n)]` (W, var, rad):
 //!

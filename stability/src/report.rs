@@ -1,6 +1,6 @@
 //! What the command line calls: the `stability` sweep and its JSON, the trade-off report
 //! and its JSON, and the long-string timing. The figures of both are drawn from these results
-//! by the command line (`packaging::plots::stability`), so this crate draws nothing.
+//! by the command line (`cascade_fmu::plots::stability`), so this crate draws nothing.
 
 use design::Config;
 use network::Load;

@@ -1,4 +1,4 @@
-//! Root-locus sweeps (the `stability` command, `DESIGN.md` §4).
+//! Root-locus sweeps (the `stability` command, `docs/design.md` §8.3).
 //!
 //! `load`: a purely resistive load from `from` to `to` Ω, `w_c` from the configuration (the
 //! paper's Fig. 2: 18 → 6 Ω at 100π rad/s). `wc`: the filter cut-off `w_c` from `from` to

@@ -6,7 +6,7 @@ use common::*;
 use stability::{stability_command, write_sweep_json, Error, Model, SchemeKind, System};
 
 /// `{"points": [{"value": X, "eigenvalues": [[re, im], ..]}, ..]}` (the root-locus figures
-/// drawn from it: `packaging/tests/stability_figures.rs`).
+/// drawn from it: `cli/tests/stability_figures.rs`).
 #[test]
 fn sweep_json() {
     let dir = std::env::temp_dir().join(format!("stability-cli-{}", std::process::id()));

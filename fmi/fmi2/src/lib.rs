@@ -1,6 +1,6 @@
 //! # fmi2: the FMI 2.0 vocabulary, declared once
 //!
-//! Everything that the export layer (`fmu-src`), the XML model (`model-description`) and the
+//! Everything that the export layer (`fmi-export`), the XML model (`model-description`) and the
 //! importer (`importer`) must agree on, so that it is written down in one place:
 //!
 //! | module | holds |

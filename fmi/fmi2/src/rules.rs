@@ -3,7 +3,7 @@
 //! defaults to (§2.2.7), and which variables `fmi2Set*` may set in which instance state (the
 //! footnotes of the Co-Simulation state table, §4.2.4).
 //!
-//! The XML validator (`model-description`) and the export layer's table check (`fmu-src`) both
+//! The XML validator (`model-description`) and the export layer's table check (`fmi-export`) both
 //! ask these functions; neither restates a rule.
 
 use crate::state::State;

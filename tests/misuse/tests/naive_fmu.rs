@@ -1,4 +1,4 @@
-//! The suite must be able to fail. The importer's small C test FMU (`importer/tests/c-fmu`) was
+//! The suite must be able to fail. The importer's small C test FMU (`fmi/importer/tests/c-fmu`) was
 //! written for the importer's happy paths, without argument or state checks: the suite must
 //! report its failures one line each, survive its crashes (each case runs in a child process),
 //! print the summary line and exit with status 1.
@@ -7,7 +7,10 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
-const C_FMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../importer/tests/c-fmu");
+const C_FMU: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../fmi/importer/tests/c-fmu"
+);
 
 #[test]
 fn a_naive_fmu_fails_the_suite_without_crashing_it() {

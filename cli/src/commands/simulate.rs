@@ -1,0 +1,65 @@
+//! `cascade-fmu simulate`: one scenario, natively or by co-simulation of the packaged FMUs,
+//! into `results.csv`, `summary.json` and the figures.
+
+use super::{load_config, Failure, FidelityArg, SchemeArg};
+use cascade_fmu::{cosim, say, simulate};
+use cascade_package::fmu;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[arg(long)]
+    config: PathBuf,
+    #[arg(long)]
+    scenario: PathBuf,
+    #[arg(long, value_enum, default_value = "optimal")]
+    scheme: SchemeArg,
+    #[arg(long, value_enum, default_value = "phasor")]
+    fidelity: FidelityArg,
+    #[arg(long)]
+    out: PathBuf,
+    /// native: the crates in-process; fmu: co-simulation of the packaged FMUs with our
+    /// Gauss-Seidel master (same numbers).
+    #[arg(long, value_enum, default_value = "native")]
+    engine: EngineArg,
+    /// With --engine fmu: use the FMUs in this folder instead of building them into OUT/fmus.
+    #[arg(long)]
+    fmus: Option<PathBuf>,
+}
+
+/// `--engine`.
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum EngineArg {
+    Native,
+    Fmu,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let cfg = load_config(&a.config)?;
+    let sc = sim::Scenario::from_file(&a.scenario)
+        .map_err(|e| Failure(format!("scenario {}: {e}", a.scenario.display())))?;
+    let plant = sim::Plant::new(cfg)?;
+    let (scheme, fidelity) = (a.scheme.kind(), a.fidelity.kind());
+    let r = if a.engine == EngineArg::Fmu {
+        let dir = match a.fmus {
+            Some(d) => d,
+            None => {
+                let d = a.out.join("fmus");
+                fmu::build_all(&plant.cfg, &d)?;
+                d
+            }
+        };
+        let pb = simulate::progress_bar(&format!("fmu {} {}", scheme.name(), fidelity.name()));
+        let r = cosim::run(&dir, &plant, &sc, scheme, fidelity, &mut |x| {
+            pb.set_position((1000.0 * x) as u64)
+        });
+        pb.finish_and_clear();
+        r?
+    } else {
+        simulate::run(&plant, &sc, scheme, fidelity)?
+    };
+    for f in simulate::write_run(&a.out, &plant, &sc, &r, scheme, fidelity)? {
+        say!("{f}");
+    }
+    Ok(())
+}

@@ -1,0 +1,249 @@
+//! The packaged FMUs in co-simulation (3 × DgController.fmu + CascadedNetwork.fmu, our
+//! Gauss–Seidel master) against the native simulation of the same code, for the paper's Case 1
+//! in both fidelities and both schemes; and `simulate --engine fmu` against `--engine native`,
+//! whole output files.
+
+mod common;
+
+use std::process::Command;
+
+use sim::{Fidelity, Loop, Plant, Scenario, SchemeKind};
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-3)
+}
+
+/// The worst relative difference between the co-simulation of the FMUs in `dir` and the
+/// native simulation of `plant` over `sc`, every 16 steps and at the end: each DG's `f`,
+/// `theta`, `V_ref`, `v_ref` and `P`, and the string current.
+fn worst_difference(
+    dir: &std::path::Path,
+    plant: &Plant,
+    sc: &Scenario,
+    fid: Fidelity,
+    scheme: SchemeKind,
+) -> f64 {
+    let dt = sc.run.dt_s;
+    let steps = (sc.run.t_end_s / dt).round() as usize;
+    let flat = plant.table.flat::<f64>();
+    let mut sys = cascade_fmu::cosim::system(dir, plant, sc, fid, scheme).unwrap();
+    sys.initialize(0.0, sc.run.t_end_s).unwrap();
+    let mut lp = Loop::new(plant, sc, &flat, scheme, fid).unwrap();
+    let mut worst: f64 = 0.0;
+    for k in 1..=steps {
+        sys.step(dt).unwrap();
+        lp.advance().unwrap();
+        if k % 16 != 0 && k != steps {
+            continue;
+        }
+        let s = lp.snapshot();
+        for i in 1..=plant.n() {
+            let o = &s.out[i - 1];
+            for (name, want) in [
+                ("f", o.f_hz),
+                ("theta", o.theta_rad),
+                ("V_ref", o.v_ref_rms_v),
+                ("v_ref", o.v_ref_v),
+            ] {
+                let got = sys.get_real(&format!("DG{i}.{name}")).unwrap();
+                worst = worst.max(rel(got, want));
+            }
+            let p = sys.get_real(&format!("network.P_{i}")).unwrap();
+            worst = worst.max(rel(p, s.p_w[i - 1]));
+        }
+        let i_rms = sys.get_real("network.I").unwrap();
+        worst = worst.max(rel(i_rms, s.i_rms_a));
+    }
+    worst
+}
+
+#[test]
+fn cosimulation_equals_native_simulation() {
+    let plant =
+        Plant::new(design::Config::from_file(&common::example("paper.toml")).unwrap()).unwrap();
+    let sc = Scenario::from_file(&common::example("paper-case1.toml")).unwrap();
+    for (fid, scheme) in [
+        (Fidelity::Phasor, SchemeKind::Optimal),
+        (Fidelity::Emt, SchemeKind::Optimal),
+        (Fidelity::Phasor, SchemeKind::Proportional),
+    ] {
+        let worst = worst_difference(common::paper_fmus(), &plant, &sc, fid, scheme);
+        eprintln!(
+            "{} {}: worst relative difference co-simulation vs native {worst:e}",
+            fid.name(),
+            scheme.name()
+        );
+        assert!(worst <= 1e-9, "{} {}: {worst}", fid.name(), scheme.name());
+    }
+}
+
+/// Frequency spread (max − min over the DGs), Hz.
+fn spread(s: &sim::Snapshot) -> f64 {
+    let f = s.out.iter().map(|o| o.f_hz);
+    f.clone().fold(f64::MIN, f64::max) - f.fold(f64::MAX, f64::min)
+}
+
+/// The controller's phase-rate option (`grid.k_psi`, off by default) through the packaged
+/// FMUs: co-simulation still equals the native simulation over Case 1, both fidelities.
+#[test]
+fn phase_rate_option_through_the_fmus() {
+    let cfg_file = common::paper_config_with("k_psi = 0.6");
+    let (_keep, dir) = common::build_fmus(cfg_file.path());
+    let on = Plant::new(design::Config::from_file(cfg_file.path()).unwrap()).unwrap();
+    assert_eq!(on.cfg.params(0, false).phase_rate.k_psi, 0.6);
+    let sc = Scenario::from_file(&common::example("paper-case1.toml")).unwrap();
+    for fid in [Fidelity::Phasor, Fidelity::Emt] {
+        let worst = worst_difference(&dir, &on, &sc, fid, SchemeKind::Optimal);
+        eprintln!(
+            "phase-rate option, {}: worst relative difference co-simulation vs native {worst:e}",
+            fid.name()
+        );
+        assert!(worst <= 1e-9, "{}: {worst}", fid.name());
+    }
+}
+
+/// Seconds until the frequency spread stays below `tol` Hz, and the last snapshot.
+fn time_to_synchronise(plant: &Plant, sc: &Scenario, tol: f64) -> (f64, sim::Snapshot) {
+    let flat = plant.table.flat::<f64>();
+    let mut lp = Loop::new(plant, sc, &flat, SchemeKind::Optimal, Fidelity::Phasor).unwrap();
+    let steps = (sc.run.t_end_s / sc.run.dt_s).round() as usize;
+    let mut since = None;
+    for _ in 0..steps {
+        lp.advance().unwrap();
+        let s = lp.snapshot();
+        match (spread(s) < tol, since) {
+            (true, None) => since = Some(s.t_s),
+            (false, Some(_)) => since = None,
+            _ => {}
+        }
+    }
+    (since.unwrap_or(f64::INFINITY), lp.snapshot().clone())
+}
+
+/// The phase-rate option synchronises the DGs faster from start-up at Case 1's first load
+/// (Table 1's filters), and they reach the paper's operating point: equal frequencies
+/// `f_min + h·ΣP/S_base` and shares `P_i/ΣP = φ_i`. The frequency spread itself is larger at
+/// first: the term multiplies every DG's slip by `1/(1 − k_psi)`, which is what speeds up
+/// the phase modes.
+#[test]
+fn phase_rate_option_synchronises_faster_to_the_same_point() {
+    let cfg_file = common::paper_config_with("k_psi = 0.6");
+    let on = Plant::new(design::Config::from_file(cfg_file.path()).unwrap()).unwrap();
+    let off =
+        Plant::new(design::Config::from_file(&common::example("paper.toml")).unwrap()).unwrap();
+    let sc = Scenario::from_toml_str(
+        "[run]\nt_end_s = 60.0\ndt_s = 1e-3\n[[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n",
+    )
+    .unwrap();
+    let tol = 1e-4;
+    let (t_off, _) = time_to_synchronise(&off, &sc, tol);
+    let (t_on, s) = time_to_synchronise(&on, &sc, tol);
+    eprintln!(
+        "spread below {tol:e} Hz after {t_off:.2} s (paper's law), {t_on:.2} s (k_psi = 0.6)"
+    );
+    assert!(t_on < 0.5 * t_off, "{t_on} vs {t_off}");
+    let g = &on.cfg.grid;
+    let p_total: f64 = s.p_w.iter().sum();
+    let f_eq = g.f_min_hz + g.h_hz_per_pu * p_total / g.s_base_va;
+    assert!(spread(&s) < 1e-9, "{}", spread(&s));
+    for (i, o) in s.out.iter().enumerate() {
+        assert!(
+            (o.f_hz - f_eq).abs() < 1e-9,
+            "DG{} f {} vs {f_eq}",
+            i + 1,
+            o.f_hz
+        );
+        let share = s.p_w[i] / p_total;
+        assert!(
+            (share - o.phi).abs() < 1e-9,
+            "DG{} share {share} vs {}",
+            i + 1,
+            o.phi
+        );
+    }
+}
+
+/// `cascade-fmu simulate` of `scenario` with the paper's configuration into a fresh folder.
+fn simulate(scenario: &std::path::Path, fidelity: &str, engine: &str) -> tempfile::TempDir {
+    let out = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_cascade-fmu"))
+        .arg("simulate")
+        .arg("--config")
+        .arg(common::example("paper.toml"))
+        .arg("--scenario")
+        .arg(scenario)
+        .args(["--fidelity", fidelity, "--engine", engine, "--fmus"])
+        .arg(common::paper_fmus())
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "simulate {fidelity} {engine}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+/// Every file a run writes (`results.csv`, `summary.json`, the figures), by name.
+fn outputs(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+/// `simulate --engine fmu` and `--engine native` write the same files, byte for byte, over a
+/// short Case 1 with a load step, in both fidelities (EMT: with the trace recorded at every
+/// step within 40 ms of the step).
+#[test]
+fn both_engines_write_the_same_files() {
+    let mut scenario = tempfile::NamedTempFile::new().unwrap();
+    std::io::Write::write_all(
+        &mut scenario,
+        b"[run]\nt_end_s = 0.2\n\
+          [[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n\
+          [[load]]\nt_start_s = 0.1\np_w = 1350.0\nq_var = 366.0\n",
+    )
+    .unwrap();
+    for fidelity in ["phasor", "emt"] {
+        let native = simulate(scenario.path(), fidelity, "native");
+        let fmu = simulate(scenario.path(), fidelity, "fmu");
+        let (a, b) = (outputs(native.path()), outputs(fmu.path()));
+        let names: Vec<&str> = a.iter().map(|f| f.0.as_str()).collect();
+        assert!(
+            names.contains(&"results.csv") && names.contains(&"summary.json"),
+            "{names:?}"
+        );
+        assert_eq!(
+            names,
+            b.iter().map(|f| f.0.as_str()).collect::<Vec<_>>(),
+            "{fidelity}"
+        );
+        for ((name, x), (_, y)) in a.iter().zip(&b) {
+            assert!(x == y, "{fidelity}: {name} differs between the engines");
+        }
+        // EMT: every step of [0.06, 0.14] s is recorded (steps 768..=1792 of 1/12800 s).
+        let csv = &a[names.iter().position(|n| *n == "results.csv").unwrap()].1;
+        let in_window = String::from_utf8_lossy(csv)
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().parse::<f64>().unwrap())
+            .map(|t| (t / controller::SAMPLE_PERIOD_S).round() as u64)
+            .filter(|k| (768..=1792).contains(k))
+            .count();
+        if fidelity == "emt" {
+            assert_eq!(in_window, 1025);
+        } else {
+            assert!(in_window < 100, "{in_window}");
+        }
+    }
+}

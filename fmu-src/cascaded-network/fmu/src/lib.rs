@@ -1,4 +1,0 @@
-//! The `CascadedNetwork.fmu` binary: every FMI 2.0 Co-Simulation function, exported over the
-//! `cascaded-network` model by the FMI layer.
-
-fmu_src::export_fmi2!(cascaded_network::CascadedNetworkFmu);

@@ -1,0 +1,4 @@
+//! The `CascadedNetwork.fmu` binary: every FMI 2.0 Co-Simulation function, exported over the
+//! `cascaded-network` model by the FMI layer.
+
+fmi_export::export_fmi2!(cascaded_network::CascadedNetworkFmu);

@@ -1,0 +1,186 @@
+//! The model of `CascadedNetwork.fmu` (the binary is the crate in `fmu/`): the series string
+//! of `n` DGs — each an averaged inverter behind its LC filter and line — feeding one R–L
+//! load, in phasor or EMT fidelity (parameter `fidelity`). The physics is
+//! `network::StringModel`, the same code the native simulation runs.
+//!
+//! Inputs per DG `k` (1-based): `V_ref_k` (RMS), `theta_k`, `omega_k` (phasor) or `v_ref_k`
+//! (EMT, instantaneous), plus the load `R_load`, `L_load` (the master steps the load). Outputs:
+//! `I` (RMS), `i` (instantaneous), per DG `P_k`, `Q_k` and the instantaneous terminal voltage
+//! `v_k`, and `V_pcc`, `v_pcc`, `P_load`, `Q_load`. In phasor fidelity the outputs follow the
+//! inputs at the same instant (feed-through): after `fmi2DoStep(t, h)` they are the solution for
+//! the inputs set before the step. In EMT fidelity they are the state at `t + h` after
+//! integrating over the step with the inputs held.
+//!
+//! The number of DGs and the default circuit come from `resources/network.json` (written by
+//! `cascade-fmu build`); the variable table, and so the interface GUID, depends on them.
+//!
+//! The variable table ([`variables`], module `table`) is the single source of truth: value
+//! references ([`vr`]), the runtime checks of the FMI layer, `modelDescription.xml` and its
+//! GUID, the HTML documentation, the get/set dispatch and the state's parameter and input
+//! blocks are all generated from its rows; the per-DG variables are one row template each.
+//!
+//! | module | what |
+//! |---|---|
+//! | `table` | the variable table and the numbering of the DGs, and the checks its rows name |
+//! | `defaults` | `resources/network.json`: the string's circuit and start values |
+//! | `model` | the model's fields, the circuit, initialisation and the step: the adapter to `network` |
+//! | `state` | the model's part of a serialized FMU state |
+//! | `wiring` | which controller variable connects to which network variable |
+
+#![forbid(unsafe_code)]
+
+mod defaults;
+mod model;
+mod state;
+mod table;
+mod wiring;
+
+pub use defaults::{BranchSpec, NetworkDefaults, NETWORK_FILE};
+pub use model::CascadedNetworkFmu;
+pub use table::{variables, vr, Dg};
+pub use wiring::{connections, connections_for};
+
+use model_description::builder::ModelInfo;
+use model_description::FmiModelDescription;
+
+/// Default internal step of the EMT integration, s.
+pub const H_MAX_DEFAULT_S: f64 = 5e-6;
+
+pub fn model_info() -> ModelInfo {
+    fmu_common::project_model_info::<CascadedNetworkFmu>(
+        "The cascaded (series) string of DG inverters with LC filters, lines and an R-L load",
+    )
+}
+
+pub fn model_description(d: &NetworkDefaults) -> Result<FmiModelDescription, String> {
+    fmu_common::describe::<CascadedNetworkFmu>(model_info(), &variables(d))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi_export::model::{Fmi2Model, InstantiateArgs, StepOutcome};
+    use fmi_export::Logger;
+
+    /// A model of the paper's string, with its resources in a fresh folder.
+    fn model(tag: &str) -> (CascadedNetworkFmu, std::path::PathBuf) {
+        let cfg =
+            design::Config::from_toml_str(include_str!("../../../examples/paper.toml")).unwrap();
+        let dir = std::env::temp_dir().join(format!(
+            "cascaded-network-test-{tag}-{}",
+            std::process::id()
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        let d = NetworkDefaults::from_config(&cfg).unwrap();
+        std::fs::write(dir.join(NETWORK_FILE), d.to_json()).unwrap();
+        let args = InstantiateArgs {
+            instance_name: "test",
+            resource_dir: Some(&dir),
+            resource_location: None,
+            guid: "",
+            visible: false,
+            logging_on: false,
+        };
+        let m = CascadedNetworkFmu::instantiate(&args, &Logger::silent("test")).unwrap();
+        (m, dir)
+    }
+
+    #[test]
+    fn a_serialized_emt_state_continues_bit_for_bit() {
+        // Long enough at one load for the composite step map to be built and used (then its
+        // schedule is part of the state), then a load change and a restore in between.
+        let log = Logger::silent("test");
+        let (mut a, dir) = model("serialize-emt");
+        a.set_integer(vr::FIDELITY, 2, &log).unwrap();
+        a.exit_initialization_mode(&log).unwrap();
+        let dt = controller::SAMPLE_PERIOD_S;
+        let mut t = 0.0;
+        let drive = |m: &mut CascadedNetworkFmu, t: f64| {
+            for k in 1..=m.n {
+                let v = 40.0 * (std::f64::consts::TAU * 50.0 * t + k as f64).sin();
+                m.set_real(vr::dg(k, vr::V_REF_INST), v, &log).unwrap();
+            }
+        };
+        let step = |m: &mut CascadedNetworkFmu, t: &mut f64| {
+            drive(m, *t);
+            assert!(matches!(m.do_step(*t, dt, &log), StepOutcome::Completed));
+            *t += dt;
+        };
+        for _ in 0..100 {
+            step(&mut a, &mut t);
+        }
+        let emt = a.model.as_ref().unwrap().emt().unwrap();
+        assert!(
+            emt.used_composite(),
+            "the map is in use after 100 steps at one load"
+        );
+        let mut bytes = Vec::new();
+        a.serialize_state(&mut bytes);
+        let (mut b, dir_b) = model("serialize-emt-b");
+        b.deserialize_state(&bytes).unwrap();
+        let t0 = t;
+        let mut tb = t0;
+        for j in 0..60 {
+            if j == 30 {
+                a.set_real(vr::R_LOAD, 9.0, &log).unwrap();
+                b.set_real(vr::R_LOAD, 9.0, &log).unwrap();
+            }
+            step(&mut a, &mut t);
+            step(&mut b, &mut tb);
+            for v in [
+                vr::I_INST,
+                vr::V_PCC_INST,
+                vr::dg(1, vr::P),
+                vr::dg(3, vr::V_OUT),
+            ] {
+                let (x, y) = (a.get_real(v, &log).unwrap(), b.get_real(v, &log).unwrap());
+                assert_eq!(x.to_bits(), y.to_bits(), "step {j}, vr {v}: {x} vs {y}");
+            }
+        }
+        // A malformed schedule is refused.
+        let mut bad = bytes.clone();
+        // From the end: the meters (length + 4·(n+2) values), seen, substeps, then h_s, R, L.
+        let at = bytes.len() - (8 + 32 * (a.n + 2)) - 16 - 24;
+        bad[at..at + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
+        assert!(b.deserialize_state(&bad).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+        std::fs::remove_dir_all(&dir_b).unwrap();
+    }
+
+    // Found by the misuse suite (tests/misuse): huge but finite inputs and parameters gave NaN or
+    // infinite outputs with fmi2OK — a silently wrong number.
+    #[test]
+    fn a_non_finite_solution_is_refused_not_returned() {
+        let log = Logger::silent("test");
+        for fidelity in [1, 2] {
+            let (mut m, dir) = model(&format!("input-{fidelity}"));
+            m.set_integer(vr::FIDELITY, fidelity, &log).unwrap();
+            m.exit_initialization_mode(&log).unwrap();
+            assert!(matches!(m.do_step(0.0, 1e-4, &log), StepOutcome::Completed));
+            let before = m.get_real(vr::I, &log).unwrap();
+            let input = if fidelity == 1 {
+                vr::V_REF
+            } else {
+                vr::V_REF_INST
+            };
+            m.set_real(vr::dg(1, input), 1e308, &log).unwrap();
+            match m.do_step(1e-4, 1e-4, &log) {
+                StepOutcome::Error(e) => assert!(e.contains("not finite"), "{e}"),
+                other => panic!("fidelity {fidelity}: {other:?}"),
+            }
+            // The outputs keep their values from before the refused step.
+            assert_eq!(m.get_real(vr::I, &log).unwrap().to_bits(), before.to_bits());
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
+        let (mut m, dir) = model("parameter");
+        m.set_real(vr::dg(1, vr::L_LINE), 1e308, &log).unwrap();
+        let refused = match m.exit_initialization_mode(&log) {
+            Err(e) => e.contains("not finite"),
+            Ok(()) => {
+                matches!(m.do_step(0.0, 1e-4, &log), StepOutcome::Error(e) if e.contains("not finite"))
+            }
+        };
+        assert!(refused, "L_line_1 = 1e308 must be refused");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,255 @@
+//! The adapter between the FMI layer and the network physics (`network::StringModel`): the
+//! model's fields (where the variable table's rows keep their values), the circuit they
+//! describe, initialisation and the step, and the warnings a step reports.
+
+use crate::defaults::read_defaults;
+use crate::{BranchSpec, Dg};
+use fmi_export::model::{Fmi2Model, InstantiateArgs, StepOutcome, VariableInfo};
+use fmi_export::Logger;
+use fmu_common::table::Copies;
+use network::{Branch, Circuit, Fidelity, Load, NetInputs, NetOutputs, StringModel};
+use std::borrow::Cow;
+use std::f64::consts::TAU;
+use std::path::Path;
+
+/// The network's inputs from the FMU's input fields (a free function, so that the fields can
+/// be borrowed while the model, another field, is stepped in place).
+fn net_inputs<'a>(
+    v_rms: &'a [f64],
+    theta_rad: &'a [f64],
+    omega_rad_s: &'a [f64],
+    v_inst: &'a [f64],
+    load: Load,
+) -> NetInputs<'a> {
+    NetInputs {
+        v_rms,
+        theta_rad,
+        omega_rad_s,
+        v_inst,
+        load,
+    }
+}
+
+/// The network FMU.
+#[derive(Clone, Debug)]
+pub struct CascadedNetworkFmu {
+    vars: Vec<VariableInfo>,
+    /// The number of DGs.
+    pub(crate) n: usize,
+    pub(crate) fidelity: i32,
+    pub(crate) h_max_s: f64,
+    pub(crate) branches: Vec<BranchSpec>,
+    pub(crate) r_load: f64,
+    pub(crate) l_load: f64,
+    /// Per DG: `V_ref_k`, `theta_k`, `omega_k`, `v_ref_k`.
+    pub(crate) v_rms: Vec<f64>,
+    pub(crate) theta: Vec<f64>,
+    pub(crate) omega: Vec<f64>,
+    pub(crate) v_inst: Vec<f64>,
+    pub(crate) model: Option<StringModel>,
+    pub(crate) out: NetOutputs,
+    pub(crate) omega_nom: f64,
+    /// Whether the nominal-frequency fallback has been reported.
+    warned_omega: bool,
+    /// The load fault reported with a warning (reported again when it newly appears).
+    load_fault: Option<LoadFault>,
+}
+
+/// A load at a limit of the circuit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LoadFault {
+    /// `R_load = +∞`.
+    Open,
+    /// `R_load = L_load = 0`.
+    Short,
+}
+
+impl CascadedNetworkFmu {
+    /// The circuit the per-DG parameters describe.
+    pub(crate) fn circuit(&self) -> Result<Circuit, String> {
+        Circuit::new(
+            self.branches
+                .iter()
+                .map(|b| Branch {
+                    l_f_h: b.l_f_h,
+                    r_f_ohm: b.r_f_ohm,
+                    c_f_f: b.c_f_f,
+                    r_d_ohm: b.r_d_ohm,
+                    l_line_h: b.l_line_h,
+                    r_line_ohm: b.r_line_ohm,
+                })
+                .collect(),
+        )
+        .map_err(|e| e.to_string())
+    }
+
+    pub(crate) fn fidelity(&self) -> Fidelity {
+        if self.fidelity == 2 {
+            Fidelity::Emt
+        } else {
+            Fidelity::Phasor
+        }
+    }
+
+    fn inputs(&self) -> NetInputs<'_> {
+        net_inputs(
+            &self.v_rms,
+            &self.theta,
+            &self.omega,
+            &self.v_inst,
+            self.load(),
+        )
+    }
+
+    fn load(&self) -> Load {
+        Load {
+            r_ohm: self.r_load,
+            l_h: self.l_load,
+        }
+    }
+}
+
+impl Fmi2Model for CascadedNetworkFmu {
+    const MODEL_IDENTIFIER: &'static str = "CascadedNetwork";
+    /// Not used: the GUID depends on `resources/network.json`.
+    const GUID: &'static str = "";
+
+    fn expected_guid(resource_dir: Option<&Path>) -> Result<Cow<'static, str>, String> {
+        Ok(Cow::Owned(
+            crate::model_description(&read_defaults(resource_dir)?)?.guid,
+        ))
+    }
+
+    fn instantiate(args: &InstantiateArgs<'_>, _log: &Logger) -> Result<Self, String> {
+        let d = read_defaults(args.resource_dir)?;
+        let n = Dg::count_in(&d);
+        let mut m = CascadedNetworkFmu {
+            vars: fmu_common::variable_infos(&crate::variables(&d)),
+            n,
+            fidelity: 0,
+            h_max_s: 0.0,
+            branches: vec![BranchSpec::default(); n],
+            r_load: 0.0,
+            l_load: 0.0,
+            v_rms: vec![0.0; n],
+            theta: vec![0.0; n],
+            omega: vec![0.0; n],
+            v_inst: vec![0.0; n],
+            model: None,
+            out: NetOutputs {
+                p_w: vec![0.0; n],
+                q_var: vec![0.0; n],
+                v_out_inst_v: vec![0.0; n],
+                ..NetOutputs::default()
+            },
+            omega_nom: TAU * d.f_nom_hz,
+            warned_omega: false,
+            load_fault: None,
+        };
+        // Every parameter and input at its start value in the table.
+        m.table_apply_starts(&d);
+        Ok(m)
+    }
+
+    fn variables(&self) -> &[VariableInfo] {
+        &self.vars
+    }
+
+    fn exit_initialization_mode(&mut self, _log: &Logger) -> Result<(), String> {
+        if !(self.h_max_s.is_finite() && self.h_max_s >= network::emt::MIN_H_MAX_S) {
+            return Err(format!(
+                "h_max = {:e} s must be at least {:e} s",
+                self.h_max_s,
+                network::emt::MIN_H_MAX_S
+            ));
+        }
+        let mut m = StringModel::new(
+            self.circuit()?,
+            self.fidelity(),
+            self.h_max_s,
+            self.omega_nom,
+        )
+        .map_err(|e| e.to_string())?;
+        let out = m
+            .initialize(&self.inputs())
+            .map_err(|e| e.to_string())?
+            .clone();
+        if let Some(bad) = out.first_non_finite() {
+            return Err(format!(
+                "the network's initial solution is not finite ({bad}): a parameter or input is outside any physical range"
+            ));
+        }
+        self.out = out;
+        self.model = Some(m);
+        Ok(())
+    }
+
+    fmu_common::table_accessors!();
+
+    fn do_step(&mut self, _t: f64, h: f64, _log: &Logger) -> StepOutcome {
+        let load = self.load();
+        // The model is stepped in place (it is large: moving it out and back cost two copies
+        // per step); the inputs borrow the other fields.
+        let Some(m) = self.model.as_mut() else {
+            return StepOutcome::Error("the network was not initialised".into());
+        };
+        let inputs = net_inputs(&self.v_rms, &self.theta, &self.omega, &self.v_inst, load);
+        // `clone_from` reuses the output vectors: a step allocates nothing. A solution that
+        // is not finite is not taken over: the outputs keep their values before the step.
+        let out = &mut self.out;
+        let r = m.step(h, &inputs).map(|o| match o.first_non_finite() {
+            Some(bad) => Some(bad),
+            None => {
+                out.clone_from(o);
+                None
+            }
+        });
+        let nominal = m.used_nominal_omega();
+        match r {
+            Ok(Some(bad)) => StepOutcome::Error(format!(
+                "the network's solution is not finite ({bad}): an input or parameter is outside any physical range; the outputs keep their values before the step"
+            )),
+            Ok(None) => {
+                if nominal && !self.warned_omega {
+                    self.warned_omega = true;
+                    return StepOutcome::Warning(format!(
+                        "the omega_k inputs average to no positive frequency: using the nominal {} rad/s until they do",
+                        self.omega_nom
+                    ));
+                }
+                if !nominal {
+                    self.warned_omega = false;
+                }
+                let fault = if load.is_open() {
+                    Some(LoadFault::Open)
+                } else if load.is_short() {
+                    Some(LoadFault::Short)
+                } else {
+                    None
+                };
+                let fresh = fault.is_some() && fault != self.load_fault;
+                self.load_fault = fault;
+                match fault {
+                    Some(LoadFault::Open) if fresh => StepOutcome::Warning(
+                        "R_load = inf: open circuit (no load), the string current is 0".into(),
+                    ),
+                    Some(LoadFault::Short) if fresh => StepOutcome::Warning(format!(
+                        "R_load = L_load = 0: short circuit at the PCC, the current ({:.4} A) is limited by the filters and lines only",
+                        self.out.i_rms_a
+                    )),
+                    _ => StepOutcome::Completed,
+                }
+            }
+            // Not finite outputs or an impossible step: the step is not taken.
+            Err(e) => StepOutcome::Error(e.to_string()),
+        }
+    }
+
+    fn serialize_state(&self, out: &mut Vec<u8>) {
+        crate::state::write(self, out)
+    }
+
+    fn deserialize_state(&mut self, bytes: &[u8]) -> Result<(), String> {
+        crate::state::read(self, bytes)
+    }
+}

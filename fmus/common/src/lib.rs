@@ -1,0 +1,229 @@
+//! The bridge between an FMU's single variable table ([`VarDef`], from `model-description`)
+//! and the FMI layer (`fmi-export`): the same rows become the runtime's [`VariableInfo`] (what
+//! may be set when), the `modelDescription.xml` and its GUID, and the HTML documentation.
+//! [`variable_table!`] (module [`table`]) writes such a table, one row per variable, and the
+//! get/set dispatch and state serialisation that go with it.
+
+#![forbid(unsafe_code)]
+
+pub mod table;
+
+use fmi_export::model::{capabilities, log_categories, BaseType, Fmi2Model, VariableInfo};
+use model_description::builder::{LogCategoryDef, ModelInfo, VarDef, VarType};
+use model_description::{build, FmiModelDescription};
+use std::collections::HashSet;
+use std::path::Path;
+use std::sync::{Mutex, OnceLock};
+
+/// A `'static` copy of a variable name made at run time (tables whose size depends on the
+/// configuration, e.g. `V_ref_7`). Each distinct name is stored once per process and stays
+/// reachable, so repeated instantiations do not grow memory.
+// Never inlined: its frame names the set's one-time allocations in tests/misuse/valgrind.supp.
+#[inline(never)]
+pub fn intern(name: String) -> &'static str {
+    static NAMES: OnceLock<Mutex<HashSet<&'static str>>> = OnceLock::new();
+    let mut set = NAMES
+        .get_or_init(|| Mutex::new(HashSet::new()))
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some(s) = set.get(name.as_str()) {
+        return s;
+    }
+    let s: &'static str = Box::leak(name.into_boxed_str());
+    set.insert(s);
+    s
+}
+
+/// The runtime row of a table row (both use the attribute enums of `fmi2`).
+pub fn variable_info(d: &VarDef) -> VariableInfo {
+    let base_type = match d.ty {
+        VarType::Real { .. } => BaseType::Real,
+        VarType::Integer { .. } => BaseType::Integer,
+        VarType::Boolean { .. } => BaseType::Boolean,
+        VarType::String { .. } => BaseType::String,
+    };
+    let mut v = VariableInfo::new(d.name, d.vr, base_type, d.causality, d.variability);
+    v.initial = d.initial;
+    v
+}
+
+/// The runtime table of a whole variable table.
+pub fn variable_infos(vars: &[VarDef]) -> Vec<VariableInfo> {
+    vars.iter().map(variable_info).collect()
+}
+
+/// The log categories of model `M` as `'static` rows for [`ModelInfo`] (made once per process).
+// Never inlined, as `intern`: its frame names the list's allocation in valgrind.supp.
+#[inline(never)]
+fn log_category_defs<M: Fmi2Model>() -> &'static [LogCategoryDef] {
+    // One list per process is enough: every model of ours uses the layer's built-in categories
+    // plus its own, and a process holds one model type per binary.
+    static CELL: OnceLock<Vec<LogCategoryDef>> = OnceLock::new();
+    CELL.get_or_init(|| {
+        log_categories::<M>()
+            .into_iter()
+            .map(|c| LogCategoryDef {
+                name: c.name,
+                description: c.description,
+            })
+            .collect()
+    })
+}
+
+/// `ModelInfo` with the capability flags and log categories that the FMI layer implements
+/// for `M` (so the XML cannot claim what the binary does not do).
+pub fn model_info<M: Fmi2Model>(base: ModelInfo) -> ModelInfo {
+    ModelInfo {
+        model_identifier: M::MODEL_IDENTIFIER,
+        capabilities: capabilities::<M>(),
+        log_categories: log_category_defs::<M>(),
+        ..base
+    }
+}
+
+/// The `ModelInfo` every FMU of this project shares: name = modelIdentifier = `M`'s, the
+/// description, our version and generation tool, SI units, and a default experiment of the
+/// paper's Case 1 (3 s at the 12.8 kHz control rate).
+pub fn project_model_info<M: Fmi2Model>(description: &'static str) -> ModelInfo {
+    model_info::<M>(ModelInfo {
+        description: Some(description),
+        generation_tool: Some(concat!("cascade-fmu ", env!("CARGO_PKG_VERSION"))),
+        version: Some(env!("CARGO_PKG_VERSION")),
+        default_experiment: Some(model_description::DefaultExperiment {
+            start_time: Some(0.0),
+            stop_time: Some(3.0),
+            tolerance: None,
+            step_size: Some(1.0 / 12_800.0),
+        }),
+        units: model_description::builder::units::ALL,
+        ..ModelInfo::new(M::MODEL_IDENTIFIER, M::MODEL_IDENTIFIER)
+    })
+}
+
+/// The model description of `M` with the given table (GUID set from the interface).
+pub fn describe<M: Fmi2Model>(
+    base: ModelInfo,
+    vars: &[VarDef],
+) -> Result<FmiModelDescription, String> {
+    build(&model_info::<M>(base), vars).map_err(|e| e.to_string())
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// `documentation/index.html`: every variable of the table with its value reference, type,
+/// causality, variability, unit, start value and description.
+pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str) -> String {
+    let mut rows = String::new();
+    for v in vars {
+        let (ty, unit, start) = match v.ty {
+            VarType::Real { unit, start, .. } => (
+                "Real",
+                unit.unwrap_or(""),
+                start.map_or(String::new(), |s| format!("{s}")),
+            ),
+            VarType::Integer { start, .. } => (
+                "Integer",
+                "",
+                start.map_or(String::new(), |s| s.to_string()),
+            ),
+            VarType::Boolean { start } => (
+                "Boolean",
+                "",
+                start.map_or(String::new(), |s| s.to_string()),
+            ),
+            VarType::String { start } => (
+                "String",
+                "",
+                start.map_or(String::new(), |s| format!("\"{s}\"")),
+            ),
+        };
+        rows.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            esc(v.name),
+            v.vr,
+            ty,
+            v.causality,
+            v.variability,
+            esc(unit),
+            esc(&start),
+            esc(v.description)
+        ));
+    }
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{name}</title>\
+         <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}table{{border-collapse:collapse}}\
+         td,th{{border:1px solid #bbb;padding:.2em .5em;text-align:left}}</style></head><body>\n\
+         <h1>{name}</h1>\n<p>{intro}</p>\n<p>FMI 2.0 Co-Simulation, model identifier <code>{id}</code>, GUID <code>{guid}</code>.</p>\n\
+         <table><tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
+        name = esc(&md.model_name),
+        intro = esc(intro),
+        id = esc(md.model_identifier().unwrap_or("")),
+        guid = esc(&md.guid),
+    )
+}
+
+/// The largest resource file read, bytes (a dispatch table at `design::table::MAX_SEGMENTS`
+/// breakpoints for 100 DGs is about 130 MB).
+pub const MAX_RESOURCE_BYTES: u64 = 256 << 20;
+
+/// Reads a text file of the FMU's resources (or a file a parameter names): a regular file of at
+/// most [`MAX_RESOURCE_BYTES`]. A device, FIFO or folder (e.g. a parameter `"/dev/zero"`) is
+/// refused before it is opened, so that a wrong path cannot make the FMU block, or allocate
+/// without bound, inside the importer's process.
+pub fn read_resource(dir: &Path, name: &str) -> Result<String, String> {
+    use std::io::Read;
+    let p = dir.join(name);
+    let fail = |e: &dyn std::fmt::Display| format!("cannot read {}: {e}", p.display());
+    let meta = std::fs::metadata(&p).map_err(|e| fail(&e))?;
+    if !meta.is_file() {
+        return Err(fail(&"not a regular file"));
+    }
+    if meta.len() > MAX_RESOURCE_BYTES {
+        return Err(fail(&format!(
+            "{} bytes, more than the {MAX_RESOURCE_BYTES} a resource may have",
+            meta.len()
+        )));
+    }
+    let mut text = String::new();
+    std::fs::File::open(&p)
+        .map_err(|e| fail(&e))?
+        .take(MAX_RESOURCE_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| fail(&e))?;
+    if text.len() as u64 > MAX_RESOURCE_BYTES {
+        return Err(fail(&"it grew beyond the size limit while it was read"));
+    }
+    Ok(text)
+}
+
+#[cfg(test)]
+mod resource_tests {
+    use super::*;
+
+    #[test]
+    fn only_small_regular_files_are_read() {
+        let dir = std::env::temp_dir().join(format!("fmu-common-res-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("ok.json"), "{\"a\": 1}").unwrap();
+        assert_eq!(read_resource(&dir, "ok.json").unwrap(), "{\"a\": 1}");
+        for bad in ["/dev/zero", "/dev/null", "/", "."] {
+            let e = read_resource(&dir, bad).unwrap_err();
+            assert!(e.contains("not a regular file"), "{bad}: {e}");
+        }
+        let e = read_resource(&dir, "missing.json").unwrap_err();
+        assert!(
+            e.contains("cannot read") && e.contains("missing.json"),
+            "{e}"
+        );
+        let big = std::fs::File::create(dir.join("big.json")).unwrap();
+        big.set_len(MAX_RESOURCE_BYTES + 1).unwrap();
+        let e = read_resource(&dir, "big.json").unwrap_err();
+        assert!(e.contains("more than the"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
