@@ -281,7 +281,7 @@ pub fn run_point(p: &Point, opts: &RunOptions) -> Result<Row, String> {
         .last()
         .cloned()
         .ok_or_else(|| format!("scenario {}: no summary", p.index))?;
-    let tau_slowest_s = stability::System::new(&p.plant.cfg, opts.scheme)
+    let tau_slowest_s = stability::Microgrid::new(&p.plant.cfg, opts.scheme)
         .and_then(|sys| {
             stability::analyse(
                 &sys,

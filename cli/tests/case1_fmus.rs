@@ -66,7 +66,7 @@ fn nums(v: &Value, key: &str) -> Vec<f64> {
 fn case1_steady_state_through_the_fmus_both_fidelities() {
     let tmp = tempfile::tempdir().unwrap();
     let mut steady: Vec<Vec<Value>> = Vec::new();
-    for (fidelity, dt) in [("phasor", 1e-3), ("emt", 1.0 / 12_800.0)] {
+    for (fidelity, dt) in [("phasor", 1e-3), ("emt", controller::SAMPLE_PERIOD_S)] {
         let sc = scenario(tmp.path(), 90.0, dt);
         let opt = simulate(
             &sc,

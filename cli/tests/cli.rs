@@ -285,7 +285,7 @@ fn bench_smoke_run_reports_every_figure() {
         assert!(positive(&r["fmu"]["real_time_factor"]), "{r}");
         assert!(positive(&r["native"]["real_time_factor"]), "{r}");
         // Coarser phasor steps say how far they are from the 1/12800 s run.
-        let coarse = r["dt_s"].as_f64().unwrap() > 1.0 / 12_800.0;
+        let coarse = r["dt_s"].as_f64().unwrap() > controller::SAMPLE_PERIOD_S;
         let d = &r["deviation_from_fine"];
         if coarse {
             assert!(d["compared_times"].as_u64().unwrap() > 0, "{r}");

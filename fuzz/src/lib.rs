@@ -21,7 +21,7 @@ use std::sync::OnceLock;
 pub const PAPER_TOML: &str = include_str!("../../examples/paper.toml");
 
 /// The communication step the FMUs are stepped with, s.
-pub const DT: f64 = 1.0 / 12_800.0;
+pub const DT: f64 = controller::SAMPLE_PERIOD_S;
 
 /// The paper's configuration.
 pub fn paper() -> &'static Config {

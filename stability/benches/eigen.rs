@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use stability::configs::{lossless, synthetic_string};
-use stability::{analyse, AnalysisOptions, Model, SchemeKind, System};
+use stability::{analyse, AnalysisOptions, Microgrid, Model, SchemeKind};
 use std::path::PathBuf;
 
 fn bench(c: &mut Criterion) {
@@ -21,7 +21,8 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("analyse");
     g.sample_size(10);
     for n in [3usize, 30, 100, 300] {
-        let sys = System::new(&synthetic_string(&base, n).unwrap(), SchemeKind::Optimal).unwrap();
+        let sys =
+            Microgrid::new(&synthetic_string(&base, n).unwrap(), SchemeKind::Optimal).unwrap();
         for model in [Model::Paper, Model::Full] {
             g.bench_with_input(BenchmarkId::new(model.name(), n), &n, |b, _| {
                 b.iter(|| analyse(&sys, &load, model, &opts).unwrap())

@@ -11,7 +11,7 @@ use crate::eigen::{self, Spectrum, SpectrumOptions};
 use crate::equilibrium::{equilibrium, OperatingPoint};
 use crate::full::{full_matrix, FullOptions};
 use crate::paper::{lift_mu, paper_matrix, reduced_matrix};
-use crate::system::System;
+use crate::system::Microgrid;
 use crate::Error;
 
 /// Which small-signal model.
@@ -80,7 +80,7 @@ pub struct Analysis {
 
 /// Finds the equilibrium of `sys` at `load` and analyses it with `model`.
 pub fn analyse(
-    sys: &System,
+    sys: &Microgrid,
     load: &Load,
     model: Model,
     opts: &AnalysisOptions,
@@ -95,7 +95,7 @@ pub fn analyse(
 
 /// Analyses a known operating point with `model`.
 pub fn analyse_at(
-    sys: &System,
+    sys: &Microgrid,
     op: OperatingPoint,
     model: Model,
     opts: &AnalysisOptions,

@@ -7,7 +7,7 @@ use serde::Serialize;
 use crate::analysis::{analyse_at, AnalysisOptions, Model};
 use crate::equilibrium::equilibrium;
 use crate::full::{FullOptions, NetworkFrequency};
-use crate::system::System;
+use crate::system::Microgrid;
 use crate::Error;
 
 /// How far the two models' spectra and matrices are apart.
@@ -46,7 +46,7 @@ fn pair(a: &[Complex64], b: &[Complex64]) -> Vec<(Complex64, Complex64)> {
 /// Compares the models at the equilibrium of `sys` at `load`; `frequency` chooses whether the
 /// full model's reactances follow the DGs' mean frequency or are held (as the paper's are).
 pub fn compare_models(
-    sys: &System,
+    sys: &Microgrid,
     load: &Load,
     frequency: NetworkFrequency,
 ) -> Result<ModelComparison, Error> {

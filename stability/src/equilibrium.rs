@@ -4,14 +4,14 @@
 //! is the same, i.e. `P_i/φ_i` is equal for all DGs. With the filters' losses (and unequal
 //! filters) that does not happen with all phases equal, so the phases are solved for: Newton's
 //! method on `δ_2 … δ_n` (`δ_1 = 0`, the rotational freedom) with the residuals `f_k − f_1`,
-//! each evaluation being the closed loop's algebra ([`System::close`]: `φ(I)`, the network at
+//! each evaluation being the closed loop's algebra ([`Microgrid::close`]: `φ(I)`, the network at
 //! the mean frequency, settled filters). The Jacobian is taken by central differences.
 
 use nalgebra::{DMatrix, DVector};
 use network::Load;
 use serde::Serialize;
 
-use crate::system::{LoopPoint, LoopState, OmegaMode, System};
+use crate::system::{LoopPoint, LoopState, Microgrid, OmegaMode};
 use crate::Error;
 
 /// Newton stops when every `|f_k − f_1|` is below this, Hz.
@@ -89,7 +89,7 @@ fn max_abs(v: &[f64]) -> f64 {
 /// given up as soon as the residual stops falling (the caller then shortens its
 /// continuation step). Returns the phases, the loop point and the iterations used.
 fn newton(
-    sys: &System,
+    sys: &Microgrid,
     load: &Load,
     delta0: &[f64],
 ) -> Result<(Vec<f64>, LoopPoint, usize), Error> {
@@ -174,7 +174,7 @@ fn newton(
 /// values, each from the last solution. This follows the synchronous branch whether it is
 /// stable or not (stability is the eigenvalues' business), and if the branch ends at a fold
 /// before the full losses are reached there is no such equilibrium: that is the error then.
-pub fn equilibrium(sys: &System, load: &Load) -> Result<OperatingPoint, Error> {
+pub fn equilibrium(sys: &Microgrid, load: &Load) -> Result<OperatingPoint, Error> {
     network::check_load(load)?;
     let n = sys.n();
     let cfg = sys.cfg();

@@ -2,7 +2,7 @@
 //!
 //! The right-hand side is built from the code the simulations run, not re-derived: for a state
 //! `x = [P_f(n), Q_f(n), δ(n)]` (plus `ψ_f(n)` with a phase-rate term, [`crate::extended`]),
-//! [`System::close`] evaluates every DG's share `φ_i(I)` at the measured string current
+//! [`Microgrid::close`] evaluates every DG's share `φ_i(I)` at the measured string current
 //! ([`controller::DgLaw::share`]), sets `V_i = φ_i·V_PCC`, solves the network
 //! ([`network::Circuit::solve_phasor`], filters, line resistance and inductance, reactances
 //! at the DGs' mean frequency), feeds the measurements to each law's
@@ -22,7 +22,7 @@ use network::Load;
 use std::f64::consts::TAU;
 
 use crate::equilibrium::OperatingPoint;
-use crate::system::{LoopState, OmegaMode, System};
+use crate::system::{LoopState, Microgrid, OmegaMode};
 use crate::Error;
 
 /// Which frequency the network's reactances see in the full model.
@@ -55,7 +55,7 @@ impl Default for FullOptions {
 /// The right-hand side `dx/dt` of the closed loop at `x` (layout: see the module docs).
 /// `guess` is a starting point `(I, ω)` for the algebraic loop.
 pub fn full_rhs(
-    sys: &System,
+    sys: &Microgrid,
     load: &Load,
     x: &[f64],
     omega: OmegaMode,
@@ -126,7 +126,7 @@ pub fn rotation_residual(a: &DMatrix<f64>, n: usize) -> f64 {
 
 /// The full model's state matrix at an operating point, by central differences.
 pub fn full_matrix(
-    sys: &System,
+    sys: &Microgrid,
     op: &OperatingPoint,
     opts: &FullOptions,
 ) -> Result<Linearisation, Error> {

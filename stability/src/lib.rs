@@ -72,4 +72,4 @@ pub use extended::{ExtState, ExtendedLaw, Extension};
 pub use report::{stability_command, string_scaling, tradeoff_report, write_sweep_json};
 pub use root_locus::{run_sweep, SweepKind, SweepRequest, SweepResult};
 pub use sim::SchemeKind;
-pub use system::System;
+pub use system::Microgrid;

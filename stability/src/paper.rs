@@ -33,10 +33,10 @@ use num_complex::Complex64;
 use std::f64::consts::TAU;
 
 use crate::equilibrium::OperatingPoint;
-use crate::system::System;
+use crate::system::Microgrid;
 
 /// `(T_Pδ, T_Qδ)` at an operating point: `∂P_i/∂δ_j` (W/rad) and `∂Q_i/∂δ_j` (var/rad).
-pub fn power_sensitivities(sys: &System, op: &OperatingPoint) -> (DMatrix<f64>, DMatrix<f64>) {
+pub fn power_sensitivities(sys: &Microgrid, op: &OperatingPoint) -> (DMatrix<f64>, DMatrix<f64>) {
     let n = sys.n();
     let c = sys.circuit();
     let w = op.omega_rad_s;
@@ -72,7 +72,7 @@ pub fn power_sensitivities(sys: &System, op: &OperatingPoint) -> (DMatrix<f64>, 
 }
 
 /// The gains `2π·h/(max(φ_i, φ_min)·S_base)` of the phase equation, rad/s per W.
-pub fn phase_gains(sys: &System, op: &OperatingPoint) -> Vec<f64> {
+pub fn phase_gains(sys: &Microgrid, op: &OperatingPoint) -> Vec<f64> {
     sys.laws()
         .iter()
         .zip(&op.phi)
@@ -81,7 +81,7 @@ pub fn phase_gains(sys: &System, op: &OperatingPoint) -> Vec<f64> {
 }
 
 /// The paper's state matrix `A` (3n × 3n) at an operating point.
-pub fn paper_matrix(sys: &System, op: &OperatingPoint) -> DMatrix<f64> {
+pub fn paper_matrix(sys: &Microgrid, op: &OperatingPoint) -> DMatrix<f64> {
     let n = sys.n();
     let w_c = sys.cfg().grid.w_c_rad_s;
     let (tp, tq) = power_sensitivities(sys, op);
@@ -103,7 +103,7 @@ pub fn paper_matrix(sys: &System, op: &OperatingPoint) -> DMatrix<f64> {
 /// paper model's spectrum: the `ΔQ_f` block contributes `−w_c` n times (nothing depends on
 /// `ΔQ_f`), and each `μ` the two roots of `λ² + w_c λ − w_c μ = 0` (eliminate `ΔP_f =
 /// w_c/(λ + w_c)·T_Pδ Δδ` from `λΔδ = T_δ ΔP_f`). That is `n × n` instead of `3n × 3n`.
-pub fn reduced_matrix(sys: &System, op: &OperatingPoint) -> DMatrix<f64> {
+pub fn reduced_matrix(sys: &Microgrid, op: &OperatingPoint) -> DMatrix<f64> {
     let (tp, _) = power_sensitivities(sys, op);
     let g = phase_gains(sys, op);
     let mut m = tp;

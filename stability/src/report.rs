@@ -12,7 +12,7 @@ use crate::analysis::{analyse, AnalysisOptions, Model};
 use crate::configs::synthetic_string;
 use crate::extended::Extension;
 use crate::root_locus::{parse_scheme, run_sweep, SweepKind, SweepRequest, SweepResult};
-use crate::system::System;
+use crate::system::Microgrid;
 use crate::tradeoff::{
     case1_loads, extension_study, extension_time_domain, h_max, h_tradeoff, pf_tradeoff,
     ExtTimeDomain, ExtensionStudy, HTradeoff, LoadCase, PfTradeoff,
@@ -104,7 +104,7 @@ pub fn string_scaling(
         base.clone()
     };
     let cfg = synthetic_string(&b, n)?;
-    let sys = System::new(&cfg, SchemeKind::Optimal)?;
+    let sys = Microgrid::new(&cfg, SchemeKind::Optimal)?;
     let t_build = t0.elapsed().as_secs_f64();
     let a = analyse(
         &sys,

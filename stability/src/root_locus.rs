@@ -15,7 +15,7 @@ use crate::analysis::{analyse, AnalysisOptions, Model};
 use crate::configs::lossless;
 use crate::eigen::Mode;
 use crate::extended::Extension;
-use crate::system::System;
+use crate::system::Microgrid;
 use crate::{Error, SchemeKind};
 
 /// What a sweep varies.
@@ -237,7 +237,7 @@ pub fn run_sweep(cfg: &Config, req: &SweepRequest) -> Result<SweepResult, Error>
         ..AnalysisOptions::default()
     };
     let fixed_sys = match req.kind {
-        SweepKind::Load => Some(System::with_extension(&base, req.scheme, req.extension)?),
+        SweepKind::Load => Some(Microgrid::with_extension(&base, req.scheme, req.extension)?),
         SweepKind::Wc => None,
     };
     let mut points = Vec::with_capacity(values.len());
@@ -253,7 +253,7 @@ pub fn run_sweep(cfg: &Config, req: &SweepRequest) -> Result<SweepResult, Error>
                 let mut c = base.clone();
                 c.grid.w_c_rad_s = v;
                 (
-                    System::with_extension(&c, req.scheme, req.extension)?,
+                    Microgrid::with_extension(&c, req.scheme, req.extension)?,
                     Load {
                         r_ohm: req.wc_load_ohm,
                         l_h: 0.0,

@@ -12,7 +12,7 @@ use crate::Error;
 
 /// The step the laws are discretised with when the analysis only needs their rates, s.
 /// (The continuous right-hand side does not depend on it.)
-const ANALYSIS_DT_S: f64 = 1.0 / 12_800.0;
+const ANALYSIS_DT_S: f64 = controller::SAMPLE_PERIOD_S;
 
 /// At which angular frequency the network's reactances are evaluated.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,7 +26,7 @@ pub enum OmegaMode {
 
 /// A configuration with its dispatch table, circuit and laws, under one scheme.
 #[derive(Clone, Debug)]
-pub struct System {
+pub struct Microgrid {
     plant: Plant,
     scheme: SchemeKind,
     flat: (Vec<f64>, Vec<f64>, Vec<f64>),
@@ -66,26 +66,26 @@ pub struct LoopState<'a> {
     pub psi_f: Option<&'a [f64]>,
 }
 
-impl System {
+impl Microgrid {
     /// Prepares `cfg` under `scheme` (dispatch table, circuit and laws from the same code the
     /// simulations run: [`sim::Plant`]).
-    pub fn new(cfg: &Config, scheme: SchemeKind) -> Result<System, Error> {
+    pub fn new(cfg: &Config, scheme: SchemeKind) -> Result<Microgrid, Error> {
         Self::with_extension(cfg, scheme, Extension::OFF)
     }
 
-    /// As [`System::new`], with the transient terms of `ext` in every law.
+    /// As [`Microgrid::new`], with the transient terms of `ext` in every law.
     pub fn with_extension(
         cfg: &Config,
         scheme: SchemeKind,
         ext: Extension,
-    ) -> Result<System, Error> {
+    ) -> Result<Microgrid, Error> {
         cfg.validate()?;
         Self::unchecked(cfg, scheme, ext)
     }
 
-    /// As [`System::with_extension`] without [`Config::validate`]: for studies that leave the
+    /// As [`Microgrid::with_extension`] without [`Config::validate`]: for studies that leave the
     /// validated range on purpose (an `h` beyond the frequency band, say).
-    pub fn unchecked(cfg: &Config, scheme: SchemeKind, ext: Extension) -> Result<System, Error> {
+    pub fn unchecked(cfg: &Config, scheme: SchemeKind, ext: Extension) -> Result<Microgrid, Error> {
         ext.validate()?;
         let plant = Plant::new(cfg.clone()).map_err(Error::Config)?;
         let flat = plant.table.flat::<f64>();
@@ -97,7 +97,7 @@ impl System {
             .into_iter()
             .map(|l| ExtendedLaw::new(l, ext))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(System {
+        Ok(Microgrid {
             plant,
             scheme,
             flat,
@@ -108,7 +108,7 @@ impl System {
 
     /// The same system with every DG's filter resistances `R_f`, `R_d` scaled by `s`
     /// (the equilibrium's continuation parameter).
-    pub fn with_filter_loss_scale(&self, s: f64) -> System {
+    pub fn with_filter_loss_scale(&self, s: f64) -> Microgrid {
         let mut out = self.clone();
         if s != 1.0 {
             for b in &mut out.plant.circuit.branches {
@@ -147,7 +147,7 @@ impl System {
         &self.laws
     }
 
-    /// The dispatch curves (tables checked in [`System::new`]).
+    /// The dispatch curves (tables checked in [`Microgrid::new`]).
     pub fn curves(&self) -> Curves<'_, f64> {
         Curves::prevalidated(&self.flat.0, &self.flat.1, &self.flat.2)
             .expect("tables were validated when the system was made")

@@ -15,7 +15,7 @@ use sim::{drive, Law, Loop, Observer, Plant, Scenario};
 
 use crate::analysis::{analyse, AnalysisOptions, Model};
 use crate::extended::{wrap_pi, ExtState, ExtendedLaw};
-use crate::system::System;
+use crate::system::Microgrid;
 use crate::{Error, SchemeKind};
 
 /// A recorded run.
@@ -189,7 +189,7 @@ pub fn run_native(
 /// The closed loop of [`run_native`] with the laws of `sys` (transient terms included): the
 /// same [`sim::Loop`], each DG running its [`ExtendedLaw`].
 pub fn run_extended(
-    sys: &System,
+    sys: &Microgrid,
     loads: &[(f64, Load)],
     theta0_turns: &[f64],
     t_end_s: f64,
@@ -349,7 +349,7 @@ pub fn decay_check(
     t_from_s: f64,
     dt_s: f64,
 ) -> Result<DecayCheck, Error> {
-    let sys = System::new(cfg, scheme)?;
+    let sys = Microgrid::new(cfg, scheme)?;
     let opts = AnalysisOptions {
         participation: Some(false),
         ..AnalysisOptions::default()

@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::analysis::{analyse, AnalysisOptions, Model};
 use crate::extended::Extension;
-use crate::system::System;
+use crate::system::Microgrid;
 use crate::timedomain::{fit_decay, run_extended, DecayFit};
 use crate::{Error, SchemeKind};
 
@@ -81,7 +81,7 @@ pub struct SlowMode {
     pub error: Option<String>,
 }
 
-fn slow_mode(sys: &System, load: &Load, model: Model) -> Result<SlowMode, Error> {
+fn slow_mode(sys: &Microgrid, load: &Load, model: Model) -> Result<SlowMode, Error> {
     let opts = AnalysisOptions {
         participation: Some(false),
         ..AnalysisOptions::default()
@@ -158,7 +158,7 @@ pub fn h_tradeoff(
         }
         let mut c = base.clone();
         c.grid.h_hz_per_pu = h;
-        let sys = System::unchecked(&c, scheme, Extension::OFF)?;
+        let sys = Microgrid::unchecked(&c, scheme, Extension::OFF)?;
         let f_rated = c.grid.f_min_hz + h * c.rated_load_w() / c.grid.s_base_va;
         let modes = loads
             .iter()
@@ -213,7 +213,7 @@ pub fn pf_tradeoff(
     } else {
         cfg.clone()
     };
-    let sys = System::new(&c, scheme)?;
+    let sys = Microgrid::new(&c, scheme)?;
     let mut rows = Vec::with_capacity(pfs.len());
     for &pf in pfs {
         if !(pf > 0.0 && pf <= 1.0) {
@@ -270,14 +270,14 @@ pub fn extension_study(
     } else {
         cfg.clone()
     };
-    let base_sys = System::new(&c, scheme)?;
+    let base_sys = Microgrid::new(&c, scheme)?;
     let base = loads
         .iter()
         .map(|l| slow_mode(&base_sys, &l.load(), Model::Full))
         .collect::<Result<Vec<_>, _>>()?;
     let mut rows = Vec::new();
     for &e in exts {
-        let sys = System::with_extension(&c, scheme, e)?;
+        let sys = Microgrid::with_extension(&c, scheme, e)?;
         let modes = loads
             .iter()
             .map(|l| slow_mode(&sys, &l.load(), Model::Full))
@@ -368,13 +368,13 @@ pub fn extension_time_domain(
     delta0_rad: f64,
     dt_s: f64,
 ) -> Result<ExtTimeDomain, Error> {
-    let base_sys = System::new(cfg, scheme)?;
-    let ext_sys = System::with_extension(cfg, scheme, ext)?;
+    let base_sys = Microgrid::new(cfg, scheme)?;
+    let ext_sys = Microgrid::with_extension(cfg, scheme, ext)?;
     let opts = AnalysisOptions {
         participation: Some(false),
         ..AnalysisOptions::default()
     };
-    let pred = |sys: &System| -> Result<[f64; 2], Error> {
+    let pred = |sys: &Microgrid| -> Result<[f64; 2], Error> {
         let a = analyse(sys, &load.load(), Model::Full, &opts)?;
         a.spectrum
             .slowest()
@@ -398,7 +398,7 @@ pub fn extension_time_domain(
         .collect();
     let mut theta0 = theta_eq.clone();
     theta0[0] += delta0_rad / std::f64::consts::TAU;
-    let run = |sys: &System, lam: f64| -> Result<(DecayFit, Option<f64>), Error> {
+    let run = |sys: &Microgrid, lam: f64| -> Result<(DecayFit, Option<f64>), Error> {
         let tau = -1.0 / lam;
         let t_end = 1.0 + 3.3 * tau;
         let rec = (tau / 100.0).clamp(dt_s, 0.05);
@@ -416,7 +416,7 @@ pub fn extension_time_domain(
     // the step the DGs re-synchronise through the slow modes.
     let t_step = 2.0;
     let t_end = t_step + 5.0 / -pb[0];
-    let step = |sys: &System| -> Result<StepRun, Error> {
+    let step = |sys: &Microgrid| -> Result<StepRun, Error> {
         let rec = (1e-3f64).max(dt_s);
         let tr = run_extended(
             sys,

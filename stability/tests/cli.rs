@@ -3,7 +3,7 @@
 mod common;
 
 use common::*;
-use stability::{stability_command, write_sweep_json, Error, Model, SchemeKind, System};
+use stability::{stability_command, write_sweep_json, Error, Microgrid, Model, SchemeKind};
 
 /// `{"points": [{"value": X, "eigenvalues": [[re, im], ..]}, ..]}` (the root-locus figures
 /// drawn from it: `cli/tests/stability_figures.rs`).
@@ -94,7 +94,7 @@ fn bad_requests_say_what_is_wrong() {
     ))
     .contains("positive"));
     // A load the network refuses.
-    let sys = System::new(&cfg, SchemeKind::Optimal).unwrap();
+    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
     let e = stability::analyse(
         &sys,
         &network::Load {
@@ -109,7 +109,7 @@ fn bad_requests_say_what_is_wrong() {
     // A frequency beyond the band: no equilibrium the law can hold.
     let mut hot = paper_lossless();
     hot.grid.h_hz_per_pu = 3.0;
-    let sys = System::unchecked(&hot, SchemeKind::Optimal, Default::default()).unwrap();
+    let sys = Microgrid::unchecked(&hot, SchemeKind::Optimal, Default::default()).unwrap();
     let e =
         stability::analyse(&sys, &resistive(6.0), Model::Paper, &Default::default()).unwrap_err();
     assert!(e.to_string().contains("outside [49, 51] Hz"), "{e}");

@@ -5,7 +5,7 @@ mod common;
 use common::*;
 use stability::configs::{lossless, synthetic_string};
 use stability::report::string_scaling;
-use stability::{analyse, AnalysisOptions, Model, SchemeKind, System};
+use stability::{analyse, AnalysisOptions, Microgrid, Model, SchemeKind};
 
 /// A string of 30 DGs (the paper's three, ten copies each, scaled so that the whole is the
 /// paper's system) has the 3-DG string's eigenvalues among its own: the copies of a DG are
@@ -16,8 +16,9 @@ fn long_string_contains_the_short_strings_spectrum() {
         (paper_lossless(), resistive(12.0)),
         (paper(), case1(&paper())[0]),
     ] {
-        let short = System::new(&cfg, SchemeKind::Optimal).unwrap();
-        let long = System::new(&synthetic_string(&cfg, 30).unwrap(), SchemeKind::Optimal).unwrap();
+        let short = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
+        let long =
+            Microgrid::new(&synthetic_string(&cfg, 30).unwrap(), SchemeKind::Optimal).unwrap();
         for model in [Model::Paper, Model::Full] {
             let opts = AnalysisOptions {
                 participation: Some(false),

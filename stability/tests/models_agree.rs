@@ -8,7 +8,7 @@ use stability::configs::with_line_resistance;
 use stability::equilibrium::equilibrium;
 use stability::full::NetworkFrequency;
 use stability::paper::{paper_matrix, power_sensitivities};
-use stability::{analyse, AnalysisOptions, Model, SchemeKind, System};
+use stability::{analyse, AnalysisOptions, Microgrid, Model, SchemeKind};
 
 /// Where the full model's extra effects vanish — no line resistance, `φ` not depending on `I`
 /// (proportional sharing: fixed shares), reactances held at the operating point's frequency —
@@ -17,7 +17,7 @@ use stability::{analyse, AnalysisOptions, Model, SchemeKind, System};
 #[test]
 fn paper_and_full_agree_when_the_extra_effects_vanish() {
     let cfg = with_line_resistance(&paper(), 0.0);
-    let sys = System::new(&cfg, SchemeKind::Proportional).unwrap();
+    let sys = Microgrid::new(&cfg, SchemeKind::Proportional).unwrap();
     let mut loads = vec![resistive(18.0), resistive(12.0), resistive(6.0)];
     loads.extend(case1(&cfg));
     for load in loads {
@@ -62,7 +62,7 @@ fn differences_of_the_full_model_are_reported() {
         ),
     ];
     for (name, cfg, scheme) in cases {
-        let sys = System::new(&cfg, scheme).unwrap();
+        let sys = Microgrid::new(&cfg, scheme).unwrap();
         for load in case1(&cfg) {
             let c = compare_models(&sys, &load, NetworkFrequency::MeanOfDgs).unwrap();
             println!(
@@ -80,7 +80,7 @@ fn differences_of_the_full_model_are_reported() {
 #[test]
 fn analytic_power_sensitivities_match_the_network_code() {
     let cfg = with_line_resistance(&paper(), 0.3);
-    let sys = System::new(&cfg, SchemeKind::Optimal).unwrap();
+    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
     let load = case1(&cfg)[1];
     let op = equilibrium(&sys, &load).unwrap();
     let (tp, tq) = power_sensitivities(&sys, &op);
@@ -126,7 +126,7 @@ fn analytic_power_sensitivities_match_the_network_code() {
 #[test]
 fn reduced_paper_spectrum_equals_the_full_size_one() {
     let cfg = paper();
-    let sys = System::new(&cfg, SchemeKind::Optimal).unwrap();
+    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
     for load in case1(&cfg) {
         let mut e = Vec::new();
         for reduced in [false, true] {
@@ -156,7 +156,7 @@ fn reduced_paper_spectrum_equals_the_full_size_one() {
 #[test]
 fn equilibrium_is_a_fixed_point_and_rotation_is_exact() {
     let cfg = paper();
-    let sys = System::new(&cfg, SchemeKind::Optimal).unwrap();
+    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
     for load in case1(&cfg) {
         let op = equilibrium(&sys, &load).unwrap();
         let lin = stability::full::full_matrix(&sys, &op, &Default::default()).unwrap();

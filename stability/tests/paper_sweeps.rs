@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use stability::root_locus::{run_sweep, SweepKind, SweepRequest};
 use stability::timedomain::run_native;
-use stability::{analyse, AnalysisOptions, Error, Model, SchemeKind, System};
+use stability::{analyse, AnalysisOptions, Error, Microgrid, Model, SchemeKind};
 
 /// Figs. 2 and 3 with lossless filters (the system the paper's eqs. 3–7 describe): at every
 /// point of both sweeps exactly one eigenvalue is zero (|λ| ≤ 1e-9·max|λ|, the rotational
@@ -81,7 +81,7 @@ fn paper_sweeps_one_zero_eigenvalue_rest_stable_both_models() {
 #[test]
 fn eigenvalues_at_18_12_6_ohm() {
     let cfg = paper_lossless();
-    let sys = System::new(&cfg, SchemeKind::Optimal).unwrap();
+    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
     let mut taus = Vec::new();
     for r in [18.0, 12.0, 6.0] {
         for model in [Model::Paper, Model::Full] {
@@ -134,7 +134,7 @@ fn table1_filters_have_no_equilibrium_under_resistive_loads_and_the_simulation_s
             res.points[0].error.as_ref().unwrap()
         );
     }
-    let sys = System::new(&cfg, SchemeKind::Optimal).unwrap();
+    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
     let err = analyse(
         &sys,
         &resistive(12.0),
@@ -149,7 +149,7 @@ fn table1_filters_have_no_equilibrium_under_resistive_loads_and_the_simulation_s
         &[(0.0, resistive(12.0))],
         &[0.0; 3],
         120.0,
-        1.0 / 12_800.0,
+        controller::SAMPLE_PERIOD_S,
         0.05,
     )
     .unwrap();
@@ -167,7 +167,7 @@ fn table1_filters_have_no_equilibrium_under_resistive_loads_and_the_simulation_s
 #[test]
 fn case1_loads_are_stable_with_table1_filters() {
     let cfg = paper();
-    let sys = System::new(&cfg, SchemeKind::Optimal).unwrap();
+    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
     for load in case1(&cfg) {
         for model in [Model::Paper, Model::Full] {
             let a = analyse(&sys, &load, model, &AnalysisOptions::default()).unwrap();
@@ -195,7 +195,7 @@ fn case1_loads_are_stable_with_table1_filters() {
 #[test]
 fn participation_factors_locate_the_modes() {
     let cfg = paper();
-    let sys = System::new(&cfg, SchemeKind::Optimal).unwrap();
+    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
     let a = analyse(
         &sys,
         &case1(&cfg)[0],

@@ -7,9 +7,9 @@ use stability::equilibrium::equilibrium;
 use stability::report::RECOMMENDED;
 use stability::timedomain::{decay_check, run_extended, run_native, Observable};
 use stability::tradeoff::{case1_loads, extension_time_domain};
-use stability::{Extension, SchemeKind, System};
+use stability::{Extension, Microgrid, SchemeKind};
 
-const DT: f64 = 1.0 / 12_800.0;
+const DT: f64 = controller::SAMPLE_PERIOD_S;
 
 /// DG 1 starts 0.01 rad away from its equilibrium phase; the native simulation's decay rate
 /// (phasor fidelity, the paper's 12.8 kHz step) is fitted and compared with the slowest
@@ -78,7 +78,7 @@ fn extended_loop_with_the_extension_off_is_the_native_loop() {
     let loads = [(0.0, case1(&cfg)[0]), (0.3, case1(&cfg)[2])];
     let theta0 = [0.01, 0.0, -0.02];
     let a = run_native(&cfg, SchemeKind::Optimal, &loads, &theta0, 0.6, DT, 1e-3).unwrap();
-    let sys = System::new(&cfg, SchemeKind::Optimal).unwrap();
+    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
     let b = run_extended(&sys, &loads, &theta0, 0.6, DT, 1e-3).unwrap();
     assert_eq!(a.t_s.len(), b.t_s.len());
     for k in 0..a.t_s.len() {
@@ -95,10 +95,10 @@ fn extended_loop_with_the_extension_off_is_the_native_loop() {
 fn transient_terms_leave_the_equilibrium_alone() {
     let cfg = paper();
     let load = case1(&cfg)[1];
-    let base = equilibrium(&System::new(&cfg, SchemeKind::Optimal).unwrap(), &load).unwrap();
+    let base = equilibrium(&Microgrid::new(&cfg, SchemeKind::Optimal).unwrap(), &load).unwrap();
     for ext in [RECOMMENDED, Extension::washout(-100.0)] {
         let e = equilibrium(
-            &System::with_extension(&cfg, SchemeKind::Optimal, ext).unwrap(),
+            &Microgrid::with_extension(&cfg, SchemeKind::Optimal, ext).unwrap(),
             &load,
         )
         .unwrap();

@@ -12,7 +12,7 @@ fn dtheta(a: f64, b: f64) -> f64 {
 fn f32_tracks_f64_over_case1() {
     let cfg = paper_config();
     let table = cfg.table().unwrap();
-    let dt = 1.0 / 12_800.0;
+    let dt = controller::SAMPLE_PERIOD_S;
     let mut worst = [0.0f64; 5];
     for i in 0..cfg.dg.len() {
         let seq = case1_open_loop(&table, i, dt, 3.0);

@@ -16,7 +16,7 @@ fn with_phase_rate(index: usize, k_psi: f64, w_psi_rad_s: f64) -> Params<f64> {
 
 #[test]
 fn filter_is_discretised_exactly() {
-    for dt in [1.0 / 12_800.0, 1e-3, 1e-2, 0.1] {
+    for dt in [controller::SAMPLE_PERIOD_S, 1e-3, 1e-2, 0.1] {
         let mut c = DgController::new(params(0), dt, curves(), 0.0).unwrap();
         for k in 1..=50 {
             let o = c.step(&meas(5.0, 100.0, -40.0));
@@ -83,7 +83,7 @@ fn phase_stays_accurate_for_an_hour() {
 /// P_i : P_j = V_i : V_j.
 #[test]
 fn steady_state_matches_eqs_10_to_16() {
-    let dt = 1.0 / 12_800.0;
+    let dt = controller::SAMPLE_PERIOD_S;
     for i_a in [0.8, 3.0, 10.0, 14.0, 19.99] {
         let p_total = 1234.0;
         let q_total = 321.0;
@@ -273,7 +273,7 @@ fn wrap_is_in_range_and_keeps_the_angle() {
 #[test]
 fn phase_rate_off_is_the_paper_law_bit_for_bit() {
     // k_psi = 0 with any filter corner is the law without the term, whatever the inputs.
-    let dt = 1.0 / 12_800.0;
+    let dt = controller::SAMPLE_PERIOD_S;
     let mut a = DgController::new(params(2), dt, curves(), 0.3).unwrap();
     let mut b = DgController::new(with_phase_rate(2, 0.0, 123.0), dt, curves(), 0.3).unwrap();
     for k in 0..5000 {

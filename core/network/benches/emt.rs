@@ -11,7 +11,7 @@ use network::Load;
 use std::hint::black_box;
 use std::time::Duration;
 
-const DT: f64 = 1.0 / 12_800.0;
+const DT: f64 = controller::SAMPLE_PERIOD_S;
 
 #[path = "../tests/common/table1.rs"]
 mod table1;

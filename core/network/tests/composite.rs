@@ -269,7 +269,7 @@ fn paper(n: usize) -> Circuit {
     common::table1::circuit(n, true)
 }
 
-const DT: f64 = 1.0 / 12_800.0;
+const DT: f64 = controller::SAMPLE_PERIOD_S;
 const LOAD: Load = Load {
     r_ohm: 12.0,
     l_h: 5e-3,

@@ -72,7 +72,7 @@ fn open_circuit_carries_no_current_and_shows_the_open_circuit_voltage() {
         assert!((open.v_out[k] - big.v_out[k]).norm() <= 1e-6 * open.v_out[k].norm());
     }
     // EMT: the current is 0 at every step, the PCC voltage settles to the phasor's.
-    let dt = 1.0 / 12_800.0;
+    let dt = controller::SAMPLE_PERIOD_S;
     let run = emt_run(&c, &Load::OPEN, 0.2, dt);
     assert!(run.iter().all(|o| o.i_s_a == 0.0 && o.v_pcc_v.is_finite()));
     let t_end = run.len() as f64 * dt;
@@ -90,7 +90,7 @@ fn open_circuit_carries_no_current_and_shows_the_open_circuit_voltage() {
 fn opening_the_load_interrupts_the_current_at_once() {
     let c = paper_circuit();
     let mut m = StringModel::new(c, Fidelity::Emt, 5e-6, W).unwrap();
-    let dt = 1.0 / 12_800.0;
+    let dt = controller::SAMPLE_PERIOD_S;
     let zeros = [0.0; 3];
     let omega = [W; 3];
     let mut last = (0.0, 0.0, Vec::new());
@@ -156,7 +156,7 @@ fn short_circuit_current_is_limited_by_filters_and_lines() {
     let p: f64 = s.p_w.iter().sum();
     assert!(p > 0.0 && p.is_finite());
     // EMT from rest: finite, and the current settles to the phasor's amplitude.
-    let run = emt_run(&c, &short, 0.3, 1.0 / 12_800.0);
+    let run = emt_run(&c, &short, 0.3, controller::SAMPLE_PERIOD_S);
     assert!(run.iter().all(|o| o.i_s_a.is_finite()));
     let tail = &run[run.len() - 256..];
     let peak = tail.iter().map(|o| o.i_s_a.abs()).fold(0.0, f64::max);
@@ -232,7 +232,7 @@ fn inputs_that_overflow_the_solution_are_an_error_not_nan() {
                 l_h: 0.0,
             },
         };
-        let e = m.step(1.0 / 12_800.0, &inp).unwrap_err();
+        let e = m.step(controller::SAMPLE_PERIOD_S, &inp).unwrap_err();
         assert!(e.0.contains("not finite"), "{}: {e}", fid.name());
     }
 }
@@ -250,7 +250,9 @@ fn the_work_of_one_emt_step_is_bounded() {
         l_h: 0.0,
     };
     let mut fine = Emt::new(c.clone(), network::emt::MIN_H_MAX_S).unwrap();
-    assert!(fine.step(1.0 / 12_800.0, &load, &[1.0; 3]).is_ok());
+    assert!(fine
+        .step(controller::SAMPLE_PERIOD_S, &load, &[1.0; 3])
+        .is_ok());
     let e = fine.step(1.0, &load, &[1.0; 3]).unwrap_err();
     assert!(e.0.contains("1e7 internal steps"), "{e}");
     let e = StringModel::new(c, Fidelity::Emt, 0.0, W).unwrap_err();

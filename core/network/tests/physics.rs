@@ -87,9 +87,9 @@ fn emt_steady_state_equals_phasor() {
         let th = [0.02, -0.01, 0.0];
         let ph = c.solve_phasor(&v, &th, w, &load).unwrap();
         let mut emt = Emt::new(c.clone(), 5e-6).unwrap();
-        let dt = 1.0 / 12_800.0;
-        let steps_per_cycle = 12_800.0 / f;
-        let settle = (0.5 * 12_800.0) as usize;
+        let dt = controller::SAMPLE_PERIOD_S;
+        let steps_per_cycle = controller::SAMPLE_RATE_HZ / f;
+        let settle = (0.5 * controller::SAMPLE_RATE_HZ) as usize;
         let mut t = 0.0;
         let run = |emt: &mut Emt, t: &mut f64| {
             let t0 = *t;

@@ -93,7 +93,7 @@ pub fn project_model_info<M: Fmi2Model>(description: &'static str) -> ModelInfo 
             start_time: Some(0.0),
             stop_time: Some(3.0),
             tolerance: None,
-            step_size: Some(1.0 / 12_800.0),
+            step_size: Some(controller::SAMPLE_PERIOD_S),
         }),
         units: model_description::builder::units::ALL,
         ..ModelInfo::new(M::MODEL_IDENTIFIER, M::MODEL_IDENTIFIER)
