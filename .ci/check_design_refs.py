@@ -25,7 +25,8 @@ stray = re.compile(r"(?<![A-Za-z/])DESIGN\.md")
 bad, n = [], 0
 for f in files:
     p = ROOT / f
-    if p.suffix in (".svg", ".json", ".lock", ".bin") or f.startswith("fuzz/corpus/fmu_state"):
+    if (p.suffix in (".svg", ".json", ".lock", ".bin") or f.startswith("fuzz/corpus/fmu_state")
+            or f == ".ci/check_design_refs.py"):  # this file names what it looks for
         continue
     try:
         text = p.read_text()
