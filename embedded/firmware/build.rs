@@ -21,10 +21,7 @@ fn main() {
     for f in ["vector.rs", "meas.bin"] {
         let p = dir.join(f);
         if !p.is_file() {
-            eprintln!(
-                "{} is missing: run embedded/check.sh",
-                p.display()
-            );
+            eprintln!("{} is missing: run embedded/check.sh", p.display());
             std::process::exit(1);
         }
         println!("cargo:rerun-if-changed={}", p.display());
