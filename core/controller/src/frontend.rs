@@ -62,7 +62,7 @@ impl<R: Real> SogiStep<R> {
 /// `tan(x)` for the small `x = ω dt / 2` of a sampled controller (|x| < 0.3: error < 1e-7
 /// relative; beyond, the series is still monotone and the SOGI stays stable).
 #[inline]
-fn tan_small<R: Real>(x: R) -> R {
+pub(crate) fn tan_small<R: Real>(x: R) -> R {
     let x2 = x * x;
     x * (R::ONE
         + x2 * (R::from_f64(1.0 / 3.0)
