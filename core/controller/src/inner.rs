@@ -130,7 +130,8 @@ impl<R: Real> InnerGains<R> {
             }
         }
         // +∞ is allowed (no limit); NaN, 0 and negatives are not.
-        if !(g.u_max_v > R::ZERO) {
+        let positive = g.u_max_v > R::ZERO; // false for NaN
+        if !positive {
             return Err(InnerError("u_max_v"));
         }
         Ok(())
@@ -208,7 +209,8 @@ impl<R: Real> InnerLoop<R> {
 
         let i_ref = g.kp_v_a_per_v * e + self.two_kr * x1n + g.k_ff_i * i_o;
         let u = g.kp_i_v_per_a * (i_ref - i_f) + g.k_ff_v * v_o;
-        let saturated = !(u.abs() <= g.u_max_v);
+        let within = u.abs() <= g.u_max_v; // false for NaN
+        let saturated = !within;
         let u = if saturated {
             // Conditional integration: the resonator holds while the bridge is at its limit.
             if u.is_finite() {
