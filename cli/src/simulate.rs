@@ -263,7 +263,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
     // The same Case 1 with ideal inner voltage loops: the filters leave the string, and DGs
     // that start in phase stay in phase through the load steps.
     let mut ideal_cfg = plant.cfg.clone();
-    ideal_cfg.grid.inner_voltage_loop = true;
+    ideal_cfg.set_dg_model(design::DgModel::Ideal);
     let ideal = Plant::new(ideal_cfg)?;
     let r = run(&ideal, &sc, SchemeKind::Optimal, Fidelity::Emt)?;
     let dir = out.join("case1-ideal-loop-emt");

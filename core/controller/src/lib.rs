@@ -44,6 +44,7 @@ mod curves;
 mod frontend;
 mod inner;
 mod law;
+mod linedrop;
 mod real;
 
 pub use curves::{CurveError, Curves};
@@ -53,6 +54,7 @@ pub use law::{
     wrap_pi, DgController, DgLaw, DgState, Flags, LawError, Measurement, Output, Params, PhaseRate,
     Rates, Scheme, MEAS_LIMIT_W, PSI_MIN_POWER_PU,
 };
+pub use linedrop::LineDrop;
 pub use real::Real;
 
 /// The paper's control sampling rate, Hz: its DG units are sampled at 12.8 kHz by a

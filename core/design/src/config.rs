@@ -62,11 +62,19 @@ pub struct Grid {
     /// Tolerance of dispatch tables for costs whose share curves are not piecewise linear, W.
     #[serde(default = "default_table_tol")]
     pub table_tol_w: f64,
-    /// `true`: every DG regulates its terminal voltage to its reference (an ideal inner
-    /// voltage loop), so its filter is inside the loop and absent from the network model.
-    /// `false` (default): an averaged inverter behind its passive LC filter.
-    #[serde(default)]
-    pub inner_voltage_loop: bool,
+    /// How every DG's inverter is modelled (overridden per DG); see [`DgModel`]. Default:
+    /// [`DgModel::DEFAULT`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dg_model: Option<DgModel>,
+    /// The older name of `dg_model`: `true` is `"ideal"`, `false` is `"open-loop"`. Refused
+    /// together with `dg_model`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inner_voltage_loop: Option<bool>,
+    /// Each DG adds its own line's drop, computed from the string current it measures, to its
+    /// voltage reference, so that the load sees `V_PCC` (`docs/design.md` §3.6). Default
+    /// `false`: the paper's scheme.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub line_drop_compensation: bool,
     /// Gain of the optional phase-rate term `k_ψ` (see `controller::PhaseRate`), in `[0, 1)`.
     /// Default 0: the paper's law.
     #[serde(default)]
@@ -77,6 +85,35 @@ pub struct Grid {
     /// Default LC filter of every DG (overridden per DG).
     #[serde(flatten)]
     pub filter: FilterSpec,
+}
+
+/// How a DG's inverter is modelled (`docs/design.md` §3.1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DgModel {
+    /// The paper's DG unit: a voltage-source inverter whose double loop (`controller::inner`,
+    /// gains from `design::inner`) regulates its output voltage behind the LC filter.
+    DoubleLoop,
+    /// An ideal voltage loop: the output voltage is the reference; the filter is inside the
+    /// loop and absent from the network.
+    Ideal,
+    /// An averaged inverter without voltage control: the bridge voltage is the reference, and
+    /// the filter's `R_f`, `L_f` sit in the string (`docs/design.md` §11.1).
+    OpenLoop,
+}
+
+impl DgModel {
+    /// The model of a DG when the configuration names none.
+    pub const DEFAULT: DgModel = DgModel::OpenLoop;
+
+    /// The configuration's name of the model.
+    pub fn name(self) -> &'static str {
+        match self {
+            DgModel::DoubleLoop => "double-loop",
+            DgModel::Ideal => "ideal",
+            DgModel::OpenLoop => "open-loop",
+        }
+    }
 }
 
 /// The output LC filter of a DG (Fig. 4): `L_f`, `R_f` in series, `C_f` with damping `R_d`.
@@ -126,6 +163,9 @@ pub struct DgSpec {
     pub l_line_h: f64,
     #[serde(default)]
     pub r_line_ohm: f64,
+    /// This DG's model, over `grid.dg_model`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dg_model: Option<DgModel>,
     #[serde(flatten)]
     pub filter: FilterSpec,
 }
@@ -286,6 +326,16 @@ impl Config {
             );
         }
         positive(g.w_psi_rad_s, "grid.w_psi_rad_s")?;
+        if let (Some(m), Some(old)) = (g.dg_model, g.inner_voltage_loop) {
+            return fail(
+                "grid.inner_voltage_loop",
+                format!(
+                    "is the older name of grid.dg_model (true: \"ideal\", false: \"open-loop\"); \
+                     give only dg_model = \"{}\" (inner_voltage_loop = {old} was also given)",
+                    m.name()
+                ),
+            );
+        }
         g.filter.validate("grid.")?;
         if self.dg.is_empty() {
             return fail("dg", "at least one [[dg]] is needed");
@@ -439,10 +489,37 @@ impl Config {
         }
     }
 
+    /// The model of DG `i`: `dg[i].dg_model`, else `grid.dg_model` (or its older name
+    /// `grid.inner_voltage_loop`), else [`DgModel::DEFAULT`].
+    pub fn dg_model(&self, i: usize) -> DgModel {
+        let g = &self.grid;
+        let alias = g.inner_voltage_loop.map(|ideal| {
+            if ideal {
+                DgModel::Ideal
+            } else {
+                DgModel::OpenLoop
+            }
+        });
+        self.dg[i]
+            .dg_model
+            .or(g.dg_model)
+            .or(alias)
+            .unwrap_or(DgModel::DEFAULT)
+    }
+
+    /// Sets every DG's model (per-DG choices are cleared).
+    pub fn set_dg_model(&mut self, m: DgModel) {
+        self.grid.dg_model = Some(m);
+        self.grid.inner_voltage_loop = None;
+        for d in &mut self.dg {
+            d.dg_model = None;
+        }
+    }
+
     /// The filter of DG `i` as the network sees it: zero (absent) with an ideal inner voltage
     /// loop, otherwise [`filter`](Self::filter).
     pub fn network_filter(&self, i: usize) -> Result<Filter, ConfigError> {
-        if self.grid.inner_voltage_loop {
+        if self.dg_model(i) == DgModel::Ideal {
             Ok(Filter {
                 l_f_h: 0.0,
                 r_f_ohm: 0.0,

@@ -10,7 +10,7 @@ pub mod cost;
 pub mod dispatch;
 pub mod table;
 
-pub use config::{Config, ConfigError};
+pub use config::{Config, ConfigError, DgModel};
 pub use cost::Cost;
 pub use dispatch::{Dispatch, DispatchError, Problem, Unit};
 pub use table::DispatchTable;

@@ -130,6 +130,51 @@ fn inner_voltage_loop_removes_the_filter_from_the_network() {
     );
 }
 
+#[test]
+fn dg_model_by_grid_per_dg_and_by_its_older_name() {
+    use design::DgModel;
+    let c = Config::from_toml_str(GOOD).unwrap();
+    assert_eq!(c.dg_model(0), DgModel::DEFAULT);
+    let grid = GOOD.replace(
+        "w_c_rad_s = 314.159\n",
+        "w_c_rad_s = 314.159\ndg_model = \"double-loop\"\n",
+    );
+    let c = Config::from_toml_str(&grid).unwrap();
+    assert_eq!(c.dg_model(0), DgModel::DoubleLoop);
+    assert_eq!(c.dg_model(1), DgModel::DoubleLoop);
+    // Per DG over the grid's choice.
+    let per_dg = grid.replacen("p_max_w", "dg_model = \"ideal\"\np_max_w", 1);
+    let c = Config::from_toml_str(&per_dg).unwrap();
+    assert_eq!(c.dg_model(0), DgModel::Ideal);
+    assert_eq!(c.dg_model(1), DgModel::DoubleLoop);
+    // The older name, alone, is an alias.
+    for (old, m) in [("true", DgModel::Ideal), ("false", DgModel::OpenLoop)] {
+        let text = GOOD.replace(
+            "w_c_rad_s = 314.159\n",
+            &format!("w_c_rad_s = 314.159\ninner_voltage_loop = {old}\n"),
+        );
+        assert_eq!(Config::from_toml_str(&text).unwrap().dg_model(1), m);
+    }
+    // Both at once: one line naming the key.
+    let both = grid.replace(
+        "dg_model = \"double-loop\"\n",
+        "dg_model = \"double-loop\"\ninner_voltage_loop = true\n",
+    );
+    let e = err(&both);
+    assert!(
+        e.starts_with("grid.inner_voltage_loop: is the older name of grid.dg_model"),
+        "{e}"
+    );
+    assert!(!e.contains('\n'));
+    // An unknown model names the key and the choices.
+    let e = err(&GOOD.replace(
+        "w_c_rad_s = 314.159\n",
+        "w_c_rad_s = 314.159\ndg_model = \"double\"\n",
+    ));
+    assert!(e.starts_with("grid.dg_model"), "{e}");
+    assert!(e.contains("double-loop") && e.contains("open-loop"), "{e}");
+}
+
 /// Found by `fuzz/run.sh` (dispatch_table, kept as a corpus input): a key holding a newline
 /// was quoted verbatim, so the error message had two lines. Control characters are escaped.
 #[test]
