@@ -46,6 +46,7 @@ mod inner;
 mod law;
 mod linedrop;
 mod real;
+mod unit;
 
 pub use curves::{CurveError, Curves};
 pub use frontend::{FrontEndState, SAMPLE_LIMIT, SOGI_K};
@@ -56,6 +57,7 @@ pub use law::{
 };
 pub use linedrop::LineDrop;
 pub use real::Real;
+pub use unit::{Command, DgUnit};
 
 /// The paper's control sampling rate, Hz: its DG units are sampled at 12.8 kHz by a
 /// TMS320F28335 (Sec. 7). The default step of the controller FMU, the scenarios and the benches.

@@ -1,0 +1,91 @@
+//! The DG unit around the law: what a DG sends to its inverter after each law step, with its
+//! line-drop compensation and (in EMT fidelity and firmware) its double loop. The native
+//! simulation, DgController.fmu and the firmware all run this code after the law, so that
+//! they give the same numbers (`docs/design.md` §3.5, §3.6).
+
+use crate::frontend::FrontEndState;
+use crate::inner::{InnerLoop, InnerSamples, InnerState};
+use crate::law::{Measurement, Output};
+use crate::linedrop::LineDrop;
+use crate::real::Real;
+
+/// What a DG sends to the network after a step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Command<R> {
+    /// Phasor fidelity: the amplitude, V RMS, and phase, rad, of the voltage the DG makes.
+    pub v_rms_v: R,
+    pub theta_rad: R,
+    /// EMT fidelity: the instantaneous voltage, V: the reference plus the line-drop
+    /// compensation, or with a double loop the bridge voltage command.
+    pub v_v: R,
+}
+
+/// A DG's unit: its line-drop compensation and its double loop, if any.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DgUnit<R> {
+    pub line_drop: LineDrop<R>,
+    pub inner: Option<InnerLoop<R>>,
+}
+
+impl<R: Real> DgUnit<R> {
+    /// The paper's DG: the reference is the command.
+    pub fn plain() -> Self {
+        DgUnit {
+            line_drop: LineDrop::off(),
+            inner: None,
+        }
+    }
+
+    /// The command at rest, before any step (a double loop's bridge starts at zero).
+    pub fn initial(&self, o: &Output<R>) -> Command<R> {
+        Command {
+            v_rms_v: o.v_ref_rms_v,
+            theta_rad: o.theta_rad,
+            v_v: if self.inner.is_some() {
+                R::ZERO
+            } else {
+                o.v_ref_v
+            },
+        }
+    }
+
+    /// Phasor fidelity, after a law step with the measurement `m`: the reference phasor, plus
+    /// its line's drop when compensated. (The double loop is in the network's closed-loop
+    /// equivalent, not here.)
+    #[inline]
+    pub fn phasor(&self, o: &Output<R>, m: &Measurement<R>) -> Command<R> {
+        let (v, th) = self
+            .line_drop
+            .phasor(o.v_ref_rms_v, o.theta_rad, m, o.omega_rad_s);
+        Command {
+            v_rms_v: v,
+            theta_rad: th,
+            v_v: o.v_ref_v,
+        }
+    }
+
+    /// EMT fidelity and firmware, after a law step fed through the front end `fe` with the
+    /// samples `s` (`v_o`, `i_f`, `i_o`): the reference plus its line's drop, through the
+    /// double loop when there is one.
+    #[inline]
+    pub fn emt(
+        &self,
+        inner: &mut InnerState<R>,
+        fe: &FrontEndState<R>,
+        o: &Output<R>,
+        s: &InnerSamples<R>,
+    ) -> Command<R> {
+        let mut v = o.v_ref_v;
+        if self.line_drop.is_on() {
+            v += self.line_drop.instantaneous(fe, o.omega_rad_s);
+        }
+        if let Some(lp) = &self.inner {
+            v = lp.step(inner, v, o.omega_rad_s, s);
+        }
+        Command {
+            v_rms_v: o.v_ref_rms_v,
+            theta_rad: o.theta_rad,
+            v_v: v,
+        }
+    }
+}
