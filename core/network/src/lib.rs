@@ -5,6 +5,10 @@
 //! * [`emt`]: instantaneous values, integrated with the trapezoidal rule in O(n) per substep
 //!   (a short string: one dense product per step, see [`emt`]).
 //!
+//! [`inverter`] models one DG unit with its inner loops (filter + `controller::InnerLoop`) as a
+//! linear sampled-data system: its closed-loop matrix and its Thevenin response
+//! `V_o = G·V_ref − Z_o·I_o` at a frequency.
+//!
 //! Each DG is an averaged inverter (a voltage source following its reference, no inner
 //! voltage loop) behind its output filter: `L_f` and `R_f` in series, then the capacitor
 //! `C_f` with its damping resistor `R_d` in series across the DG's output terminals
@@ -19,6 +23,7 @@
 #![forbid(unsafe_code)]
 
 pub mod emt;
+pub mod inverter;
 pub mod phasor;
 pub mod string;
 
