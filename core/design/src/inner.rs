@@ -205,6 +205,11 @@ pub struct InnerReport {
     pub voltage: LoopMargins,
     /// At `f_min`, `f_nom`, `f_max`.
     pub responses: Vec<Response>,
+    /// The least real part of `Z_o(jω)` from 1 Hz to 0.999 of the Nyquist frequency, resonator
+    /// at `f_nom` (Ω), and where (Hz): negative where the DG is not passive (the 5×5 poles take
+    /// `i_o` as given; a load closes a further loop through `Z_o`).
+    pub z_o_min_re_ohm: f64,
+    pub z_o_min_re_at_hz: f64,
 }
 
 impl InnerReport {
@@ -527,12 +532,26 @@ fn radius_over(
     Ok((worst, at, all))
 }
 
-/// The crossovers of `gain(ω)` between 1 Hz and 0.999·f_s/2.
-fn margins(f_s_hz: f64, gain: impl Fn(f64) -> Complex<f64>) -> LoopMargins {
+/// The scan's grid: `n` and the frequency (Hz) of the fractional index `k ∈ [0, n]`, log-spaced
+/// from 1 Hz to 0.999·f_s/2.
+fn grid(f_s_hz: f64) -> (usize, impl Fn(f64) -> f64) {
     let (f_lo, f_hi) = (1.0f64, 0.999 * 0.5 * f_s_hz);
     let decades = (f_hi / f_lo).log10();
     let n = (decades * SCAN_PER_DECADE as f64).ceil() as usize;
-    let at = |k: f64| f_lo * 10f64.powf(decades * k / n as f64);
+    (n, move |k: f64| f_lo * 10f64.powf(decades * k / n as f64))
+}
+
+/// Calls `visit(f)` at every frequency of the grid.
+fn scan(f_s_hz: f64, mut visit: impl FnMut(f64)) {
+    let (n, at) = grid(f_s_hz);
+    for k in 0..=n {
+        visit(at(k as f64));
+    }
+}
+
+/// The crossovers of `gain(ω)` between 1 Hz and 0.999·f_s/2.
+fn margins(f_s_hz: f64, gain: impl Fn(f64) -> Complex<f64>) -> LoopMargins {
+    let (n, at) = grid(f_s_hz);
     // Whether |L| ≥ 1; NaN (at an ideal resonance) counts as above.
     let above = |f: f64| {
         let m = gain(TAU * f).norm();
@@ -623,6 +642,13 @@ pub fn check(
             }
         })
         .collect();
+    let (mut z_o_min_re_ohm, mut z_o_min_re_at_hz) = (f64::INFINITY, 0.0);
+    scan(f_s_hz, |f| {
+        let re = inv.response(TAU * f, w_nom).z_th.re;
+        if re < z_o_min_re_ohm {
+            (z_o_min_re_ohm, z_o_min_re_at_hz) = (re, f);
+        }
+    });
     Ok(InnerReport {
         filter: *filter,
         f_s_hz,
@@ -634,6 +660,8 @@ pub fn check(
         current,
         voltage,
         responses,
+        z_o_min_re_ohm,
+        z_o_min_re_at_hz,
     })
 }
 
@@ -746,7 +774,13 @@ impl fmt::Display for InnerReport {
                 r.z_o_ohm.arg().to_degrees()
             )?;
         }
-        Ok(())
+        writeln!(
+            f,
+            "least Re Z_o = {:.4} Ω at {:.1} Hz (resonator at {} Hz)",
+            self.z_o_min_re_ohm,
+            self.z_o_min_re_at_hz,
+            self.poles.get(1).map_or(f64::NAN, |b| b.f_res_hz)
+        )
     }
 }
 
@@ -962,6 +996,6 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("50 Hz: G = 0.99999"), "{text}");
-        assert_eq!(text.lines().count(), 12, "{text}");
+        assert_eq!(text.lines().count(), 13, "{text}");
     }
 }

@@ -868,6 +868,39 @@ mod tests {
         );
     }
 
+    /// Why the current loop's margins are those of its design model: the loop through `kp_i`
+    /// with the delayed feed-forward of `v_o` in it (voltage loop open, `i_o = 0`),
+    /// `kp_i z⁻¹ P_i/(1 − k_ff_v z⁻¹ P_v)`, is flat at low frequency, near
+    /// `kp_i/(R_f + T_d/C_f)` (`T_d = 1.5 T`; measured 3 % below it for Table 1, 7 % for
+    /// Table 2): the residual of the delayed feed-forward, `v_o(t) − v_o(t − T_d) ≈
+    /// T_d dv_o/dt`, acts as a resistance `T_d/C_f` in series with the capacitor. Its
+    /// crossover, where there is one, says little.
+    /// `cargo test -p network --lib full_current_loop -- --nocapture` prints it.
+    #[test]
+    fn the_full_current_loop_is_flat_at_low_frequency() {
+        for (f, kp_i) in [(LcFilter::TABLE_1, 7.4), (LcFilter::TABLE_2, 3.46)] {
+            let mut g = gains();
+            g.kp_i_v_per_a = kp_i;
+            let inv = Inverter::new(f, g, T).unwrap();
+            let full = |hz: f64| {
+                let z = unit(TAU * hz * T);
+                let (p_i, p_v) = inv.sampled_plant(z);
+                kp_i * p_i / (z - p_v)
+            };
+            let flat = kp_i / (f.r_f_ohm + 1.5 * T / f.c_f_f);
+            let low = full(1.0).norm();
+            assert!((low / flat - 1.0).abs() < 0.1, "{low} vs {flat}");
+            let at = |hz: f64| format!("{:.3} at {hz} Hz", full(hz).norm());
+            println!(
+                "{f:?}, kp_i = {kp_i}: |L_i,full| = {}, {}, {}, {}; kp_i/(R_f + T_d/C_f) = {flat:.3}",
+                at(1.0),
+                at(100.0),
+                at(300.0),
+                at(1000.0)
+            );
+        }
+    }
+
     #[test]
     fn bad_values_are_named() {
         let mut f = LcFilter::TABLE_1;
