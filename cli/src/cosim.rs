@@ -108,7 +108,7 @@ impl Probes {
             Fidelity::Phasor => "V_pcc",
             Fidelity::Emt => "v_pcc",
         };
-        names.extend(["I", "P_load", "Q_load", "i", pcc].map(String::from));
+        names.extend(["I", "P_load", "Q_load", "i", pcc, "V_pcc"].map(String::from));
         let net_real = names
             .iter()
             .map(|v| net.real_vr(v).map_err(|x| e(&x)))
@@ -169,6 +169,7 @@ impl Probes {
         snap.q_load_var = b[2 * n + 2];
         snap.i_inst_a = b[2 * n + 3];
         snap.v_pcc_v = b[2 * n + 4];
+        snap.v_pcc_rms_v = b[2 * n + 5];
         Ok(())
     }
 }

@@ -25,6 +25,8 @@ pub struct Snapshot {
     /// Instantaneous string current and PCC voltage (EMT) or RMS PCC voltage (phasor).
     pub i_inst_a: f64,
     pub v_pcc_v: f64,
+    /// RMS PCC voltage (EMT: from the meter at the PCC), V.
+    pub v_pcc_rms_v: f64,
 }
 
 impl Snapshot {
@@ -40,6 +42,7 @@ impl Snapshot {
             q_load_var: 0.0,
             i_inst_a: 0.0,
             v_pcc_v: 0.0,
+            v_pcc_rms_v: 0.0,
         }
     }
 }

@@ -7,9 +7,12 @@
 use crate::driver::{Snapshot, Stepper};
 use crate::law::Law;
 use crate::scenario::Scenario;
-use controller::{Curves, DgLaw, DgState, FrontEndState, Measurement, Output};
-use design::{Config, DispatchTable};
-use network::{Branch, Circuit, NetInputs, StringModel};
+use controller::{
+    Command, Curves, DgLaw, DgState, DgUnit, FrontEndState, InnerLoop, InnerSamples, InnerState,
+    LineDrop, Measurement, Output,
+};
+use design::{Config, DgModel, DispatchTable};
+use network::{Branch, Circuit, NetInputs, Source, StringModel};
 use std::f64::consts::TAU;
 
 pub use network::Fidelity;
@@ -30,12 +33,25 @@ impl SchemeKind {
     }
 }
 
-/// A microgrid ready to simulate: configuration, dispatch table and circuit.
+/// What each DG runs besides the law: its model's inner loops and its line-drop
+/// compensation (`docs/design.md` §3.5, §3.6).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unit {
+    pub model: DgModel,
+    /// The double loop (`DgModel::DoubleLoop` only): its gains, designed for the DSP's sample
+    /// period [`controller::SAMPLE_PERIOD_S`].
+    pub inner: Option<controller::InnerGains<f64>>,
+    /// Off unless `grid.line_drop_compensation`.
+    pub line_drop: LineDrop<f64>,
+}
+
+/// A microgrid ready to simulate: configuration, dispatch table, circuit and the DG units.
 #[derive(Clone, Debug)]
 pub struct Plant {
     pub cfg: Config,
     pub table: DispatchTable,
     pub circuit: Circuit,
+    pub units: Vec<Unit>,
     /// Internal step of the EMT integration, s.
     pub emt_h_max_s: f64,
 }
@@ -44,6 +60,8 @@ impl Plant {
     pub fn new(cfg: Config) -> Result<Plant, String> {
         let table = cfg.table().map_err(|e| e.to_string())?;
         let mut branches = Vec::with_capacity(cfg.dg.len());
+        let mut units = Vec::with_capacity(cfg.dg.len());
+        let mut sources = Vec::with_capacity(cfg.dg.len());
         for (i, d) in cfg.dg.iter().enumerate() {
             let f = cfg.network_filter(i).map_err(|e| e.to_string())?;
             branches.push(Branch {
@@ -54,12 +72,44 @@ impl Plant {
                 l_line_h: d.l_line_h,
                 r_line_ohm: d.r_line_ohm,
             });
+            let model = cfg.dg_model(i);
+            let inner = match model {
+                DgModel::DoubleLoop => Some(cfg.inner_gains(i).map_err(|e| e.to_string())?),
+                _ => None,
+            };
+            sources.push(match inner {
+                Some(gains) => {
+                    let filter = network::inverter::LcFilter::of(branches.last().expect("pushed"));
+                    let inv = network::inverter::Inverter::new(
+                        filter,
+                        gains,
+                        controller::SAMPLE_PERIOD_S,
+                    )
+                    .map_err(|e| format!("dg[{i}]: {e}"))?;
+                    Source::DoubleLoop(inv)
+                }
+                None => Source::Reference,
+            });
+            let line_drop = if cfg.grid.line_drop_compensation {
+                LineDrop {
+                    r_ohm: d.r_line_ohm,
+                    l_h: d.l_line_h,
+                }
+            } else {
+                LineDrop::off()
+            };
+            units.push(Unit {
+                model,
+                inner,
+                line_drop,
+            });
         }
-        let circuit = Circuit::new(branches).map_err(|e| e.to_string())?;
+        let circuit = Circuit::with_sources(branches, sources).map_err(|e| e.to_string())?;
         Ok(Plant {
             cfg,
             table,
             circuit,
+            units,
             emt_h_max_s: 5e-6,
         })
     }
@@ -99,6 +149,16 @@ pub struct Loop<'a, L: Law = DgLaw<f64>> {
     meas: Vec<Measurement<f64>>,
     inst_v: Vec<f64>,
     inst_i: f64,
+    /// Each DG's filter inductor current, A (EMT).
+    inst_i_f: Vec<f64>,
+    /// Each DG's unit around its law (line-drop compensation; in EMT fidelity its double
+    /// loop) and the double loop's state.
+    units: Vec<DgUnit<f64>>,
+    inner_st: Vec<InnerState<f64>>,
+    /// Phasor fidelity: the angle each DG's line-drop compensation added to its last command.
+    lead_rad: Vec<f64>,
+    /// Each DG's command to the network after the last step.
+    cmd: Vec<Command<f64>>,
     step: u64,
     dt: f64,
     last: Snapshot,
@@ -158,6 +218,29 @@ impl<'a, L: Law> Loop<'a, L> {
             plant.omega_nom(),
         )
         .map_err(|e| e.to_string())?;
+        let mut units = Vec::with_capacity(n);
+        for (i, u) in plant.units.iter().enumerate() {
+            let inner = match (u.inner, fidelity) {
+                (Some(g), Fidelity::Emt) => {
+                    // The loops run at the DSP's rate, one run step per sample.
+                    let ts = controller::SAMPLE_PERIOD_S;
+                    if (dt - ts).abs() > 1e-9 * ts {
+                        return Err(format!(
+                            "dg[{i}]: dg_model = \"double-loop\" in EMT fidelity runs the inner \
+                             loops at their sample period: run.dt_s must be {ts} s (1/{} Hz), \
+                             not {dt} s (or use the phasor fidelity, or dg_model = \"ideal\")",
+                            controller::SAMPLE_RATE_HZ
+                        ));
+                    }
+                    Some(InnerLoop::new(g, dt).map_err(|e| format!("dg[{i}]: {}", e.0))?)
+                }
+                _ => None,
+            };
+            units.push(DgUnit {
+                line_drop: u.line_drop,
+                inner,
+            });
+        }
         let mut lp = Loop {
             plant,
             scenario,
@@ -170,6 +253,11 @@ impl<'a, L: Law> Loop<'a, L> {
             meas: vec![Measurement::default(); n],
             inst_v: vec![0.0; n],
             inst_i: 0.0,
+            inst_i_f: vec![0.0; n],
+            units,
+            inner_st: vec![InnerState::default(); n],
+            lead_rad: vec![0.0; n],
+            cmd: Vec::with_capacity(n),
             step: 0,
             dt,
             last: Snapshot::zeros(n),
@@ -178,6 +266,9 @@ impl<'a, L: Law> Loop<'a, L> {
         };
         let mut outs = std::mem::take(&mut lp.outs);
         outs.extend(lp.laws.iter().zip(&lp.states).map(|(l, s)| l.output(s)));
+        for (u, o) in lp.units.iter().zip(&outs) {
+            lp.cmd.push(u.initial(o));
+        }
         let r = lp.network(0.0, &outs, None);
         lp.outs = outs;
         r?;
@@ -217,14 +308,15 @@ impl<'a, L: Law> Loop<'a, L> {
             p.omega_nom(),
         );
         let [v, th, om, vi] = &mut self.net_in;
-        let fill = |x: &mut Vec<f64>, f: fn(&Output<f64>) -> f64| {
+        let fill = |x: &mut Vec<f64>, it: &mut dyn Iterator<Item = f64>| {
             x.clear();
-            x.extend(outs.iter().map(f));
+            x.extend(it);
         };
-        fill(v, |o| o.v_ref_rms_v);
-        fill(th, |o| o.theta_rad);
-        fill(om, |o| o.omega_rad_s);
-        fill(vi, |o| o.v_ref_v);
+        let cmd = &self.cmd;
+        fill(v, &mut cmd.iter().map(|c| c.v_rms_v));
+        fill(th, &mut cmd.iter().map(|c| c.theta_rad));
+        fill(om, &mut outs.iter().map(|o| o.omega_rad_s));
+        fill(vi, &mut cmd.iter().map(|c| c.v_v));
         let inp = NetInputs {
             v_rms: v,
             theta_rad: th,
@@ -246,6 +338,7 @@ impl<'a, L: Law> Loop<'a, L> {
         }
         self.inst_v.clone_from(&o.v_out_inst_v);
         self.inst_i = o.i_inst_a;
+        self.inst_i_f.clone_from(&o.i_f_inst_a);
         // In place: the snapshot's vectors keep their allocations.
         let last = &mut self.last;
         last.t_s = t;
@@ -257,6 +350,7 @@ impl<'a, L: Law> Loop<'a, L> {
         last.p_load_w = o.p_load_w;
         last.q_load_var = o.q_load_var;
         last.i_inst_a = o.i_inst_a;
+        last.v_pcc_rms_v = o.v_pcc_rms_v;
         last.v_pcc_v = match self.fidelity {
             Fidelity::Phasor => o.v_pcc_rms_v,
             Fidelity::Emt => o.v_pcc_inst_v,
@@ -269,20 +363,34 @@ impl<'a, L: Law> Loop<'a, L> {
     pub fn advance(&mut self) -> Result<(), String> {
         let mut outs = std::mem::take(&mut self.outs);
         outs.clear();
+        self.cmd.clear();
         for k in 0..self.laws.len() {
-            let o = match self.fidelity {
+            let unit = &self.units[k];
+            let (o, cmd) = match self.fidelity {
                 Fidelity::Phasor => {
-                    self.laws[k].step(&self.curves, &mut self.states[k], &self.meas[k])
+                    let m = &self.meas[k];
+                    let o = self.laws[k].step(&self.curves, &mut self.states[k], m);
+                    (o, unit.phasor(&mut self.lead_rad[k], &o, m))
                 }
-                Fidelity::Emt => self.laws[k].step_instantaneous(
-                    &self.curves,
-                    &mut self.states[k],
-                    &mut self.front[k],
-                    self.inst_v[k],
-                    self.inst_i,
-                ),
+                Fidelity::Emt => {
+                    let o = self.laws[k].step_instantaneous(
+                        &self.curves,
+                        &mut self.states[k],
+                        &mut self.front[k],
+                        self.inst_v[k],
+                        self.inst_i,
+                    );
+                    let samples = InnerSamples {
+                        v_o_v: self.inst_v[k],
+                        i_f_a: self.inst_i_f[k],
+                        i_o_a: self.inst_i,
+                    };
+                    let c = unit.emt(&mut self.inner_st[k], &self.front[k], &o, &samples);
+                    (o, c)
+                }
             };
             outs.push(o);
+            self.cmd.push(cmd);
         }
         self.step += 1;
         let t = self.time();

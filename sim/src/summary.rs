@@ -20,6 +20,8 @@ pub struct IntervalSummary {
     /// Load power, W and var.
     pub p_load: f64,
     pub q_load: f64,
+    /// RMS voltage at the PCC (EMT: from the meter), V.
+    pub v_pcc_rms_v: f64,
     /// Total active generation cost `Σ C_i(P_i)` of the delivered powers.
     pub tagc: f64,
     /// The least possible TAGC for the same total delivered power `Σ P_i` (the true optimum).
@@ -70,6 +72,7 @@ pub fn summarise(plant: &Plant, t_start: f64, t_end: f64, s: &Snapshot) -> Inter
         phi: s.out.iter().map(|o| o.phi).collect(),
         p_load: s.p_load_w,
         q_load: s.q_load_var,
+        v_pcc_rms_v: s.v_pcc_rms_v,
         tagc: tagc_now,
         tagc_optimal: optimal,
         tagc_gap: tagc_now - optimal,

@@ -82,6 +82,7 @@ pub fn synthetic_string(base: &Config, n: usize) -> Result<Config, Error> {
                 q_max_var: d.q_max_var.map(|q| q * s),
                 l_line_h: d.l_line_h * s,
                 r_line_ohm: d.r_line_ohm * s,
+                dg_model: d.dg_model,
                 filter: scale_filter(&d.filter),
             })
         })

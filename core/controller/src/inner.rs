@@ -195,7 +195,14 @@ impl<R: Real> InnerLoop<R> {
             clean(s.i_o_a),
         );
         let omega = clean(omega_rad_s);
-        let u_now = st.u_next_v;
+        // A state restored from outside might hold anything: never apply it unchecked.
+        let u_now = if st.u_next_v.abs() <= g.u_max_v {
+            st.u_next_v
+        } else if st.u_next_v.is_finite() {
+            st.u_next_v.clamp_to(-g.u_max_v, g.u_max_v)
+        } else {
+            R::ZERO
+        };
 
         // The resonator, trapezoidal and pre-warped, input held over the sample.
         let e = v_ref - v_o;

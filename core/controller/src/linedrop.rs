@@ -52,18 +52,32 @@ impl<R: Real> LineDrop<R> {
     }
 
     /// The compensated reference phasor (phasor fidelity), as `(|V|, ∠V)` in V RMS and rad:
-    /// `V∠θ + (R + jωL)·I`, where the measured current lags the DG's voltage by the angle of
-    /// its own power, `ψ = atan2(Q, P)` (the DG's output voltage is taken at its reference
-    /// phase `θ`, as its voltage loop makes it).
-    pub fn phasor(&self, v_rms: R, theta_rad: R, m: &Measurement<R>, omega_rad_s: R) -> (R, R) {
+    /// `V∠θ + (R + jωL)·I`. The measured current lags the voltage the DG made by the angle of
+    /// its own power, `ψ = atan2(Q, P)`; that voltage led the reference by `lead_rad`, the
+    /// angle this compensation added to the previous command (`∠V − θ` of the last result; 0
+    /// at the start), as the DG's voltage loop makes the command its output. So the current is
+    /// at `θ + lead − ψ`.
+    pub fn phasor(
+        &self,
+        v_rms: R,
+        theta_rad: R,
+        m: &Measurement<R>,
+        omega_rad_s: R,
+        lead_rad: R,
+    ) -> (R, R) {
         let i = m.i_rms_a;
         if !(self.is_on() && i.is_finite() && i > R::ZERO) {
             return (v_rms, theta_rad);
         }
         let psi = m.q_var.atan2(m.p_w);
         let psi = if psi.is_finite() { psi } else { R::ZERO };
+        let lead = if lead_rad.is_finite() {
+            lead_rad
+        } else {
+            R::ZERO
+        };
         let (s_t, c_t) = (theta_rad / R::TWO_PI).sin_cos_turns();
-        let (s_i, c_i) = ((theta_rad - psi) / R::TWO_PI).sin_cos_turns();
+        let (s_i, c_i) = ((theta_rad + lead - psi) / R::TWO_PI).sin_cos_turns();
         // (R + jX)·I·(c_i + j s_i)
         let x = omega_rad_s * self.l_h;
         let re = v_rms * c_t + i * (self.r_ohm * c_i - x * s_i);
@@ -97,7 +111,7 @@ mod tests {
             q_var: q,
         };
         let w = core::f64::consts::TAU * 50.0;
-        let (v, th) = ld.phasor(60.0, 0.3, &m, w);
+        let (v, th) = ld.phasor(60.0, 0.3, &m, w, 0.0);
         let psi = libm::atan2(q, p);
         let (re, im) = (
             60.0 * libm::cos(0.3)
@@ -109,9 +123,13 @@ mod tests {
         assert!((th - libm::atan2(im, re)).abs() < 1e-12);
         assert!(v > 60.0, "an inductive load's drop adds to the amplitude");
         // Off, or no current: unchanged.
-        assert_eq!(LineDrop::off().phasor(60.0, 0.3, &m, w).0, 60.0);
+        assert_eq!(LineDrop::off().phasor(60.0, 0.3, &m, w, 0.0).0, 60.0);
         let none = Measurement::default();
-        assert_eq!(ld.phasor(60.0, 0.3, &none, w), (60.0, 0.3));
+        assert_eq!(ld.phasor(60.0, 0.3, &none, w, 0.0), (60.0, 0.3));
+        // A lead of the previous command turns the current with it.
+        let (v2, th2) = ld.phasor(60.0, 0.3, &m, w, 0.05);
+        let (v3, th3) = ld.phasor(60.0, 0.35, &m, w, 0.0);
+        assert!((v2 - v3).abs() > 1e-6 || (th2 - th3).abs() > 1e-6);
     }
 
     #[test]

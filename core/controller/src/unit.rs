@@ -50,13 +50,17 @@ impl<R: Real> DgUnit<R> {
     }
 
     /// Phasor fidelity, after a law step with the measurement `m`: the reference phasor, plus
-    /// its line's drop when compensated. (The double loop is in the network's closed-loop
-    /// equivalent, not here.)
+    /// its line's drop when compensated. `lead_rad` carries the angle the compensation added
+    /// to the last command from step to step ([`LineDrop::phasor`]; start it at 0). (The
+    /// double loop is in the network's closed-loop equivalent, not here.)
     #[inline]
-    pub fn phasor(&self, o: &Output<R>, m: &Measurement<R>) -> Command<R> {
-        let (v, th) = self
-            .line_drop
-            .phasor(o.v_ref_rms_v, o.theta_rad, m, o.omega_rad_s);
+    pub fn phasor(&self, lead_rad: &mut R, o: &Output<R>, m: &Measurement<R>) -> Command<R> {
+        let (v, th) =
+            self.line_drop
+                .phasor(o.v_ref_rms_v, o.theta_rad, m, o.omega_rad_s, *lead_rad);
+        if self.line_drop.is_on() {
+            *lead_rad = th - o.theta_rad;
+        }
         Command {
             v_rms_v: v,
             theta_rad: th,

@@ -3,8 +3,9 @@
 
 use crate::cost::Cost;
 use crate::dispatch::{Problem, Unit};
+use crate::inner::{Band, InnerSpec, LcFilter};
 use crate::table::DispatchTable;
-use controller::{Params, PhaseRate, Scheme};
+use controller::{InnerGains, Params, PhaseRate, Scheme};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -82,9 +83,71 @@ pub struct Grid {
     /// Corner of the phase-rate term's angle filter `w_ψ`, rad/s. Default 10.
     #[serde(default = "default_w_psi")]
     pub w_psi_rad_s: f64,
+    /// The double loop of every `"double-loop"` DG: its design targets, or gains given
+    /// outright (`[grid.inner]`, `docs/design.md` §3.5).
+    #[serde(default, skip_serializing_if = "InnerSpecToml::is_empty")]
+    pub inner: InnerSpecToml,
     /// Default LC filter of every DG (overridden per DG).
     #[serde(flatten)]
     pub filter: FilterSpec,
+}
+
+/// `[grid.inner]`: overrides of `design::inner::InnerSpec`'s targets (each optional), or the
+/// three gains `kp_v_a_per_v`, `kr_v_a_per_vs`, `kp_i_v_per_a` given together instead of
+/// designed (then checked, not designed).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InnerSpecToml {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pm_i_deg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_samples: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bandwidth_ratio: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau_r_cycles: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub w_r_rad_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_ff_i: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_ff_v: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u_max_v: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub zeta_min: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pm_v_min_deg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kp_v_a_per_v: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kr_v_a_per_vs: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kp_i_v_per_a: Option<f64>,
+}
+
+impl InnerSpecToml {
+    pub fn is_empty(&self) -> bool {
+        *self == InnerSpecToml::default()
+    }
+
+    /// The design targets: the defaults with this table's overrides, in the band `band`.
+    pub fn spec(&self, band: Band) -> InnerSpec {
+        let d = InnerSpec::default();
+        InnerSpec {
+            pm_i_deg: self.pm_i_deg.unwrap_or(d.pm_i_deg),
+            delay_samples: self.delay_samples.unwrap_or(d.delay_samples),
+            bandwidth_ratio: self.bandwidth_ratio.unwrap_or(d.bandwidth_ratio),
+            tau_r_cycles: self.tau_r_cycles.unwrap_or(d.tau_r_cycles),
+            w_r_rad_s: self.w_r_rad_s.unwrap_or(d.w_r_rad_s),
+            k_ff_i: self.k_ff_i.unwrap_or(d.k_ff_i),
+            k_ff_v: self.k_ff_v.unwrap_or(d.k_ff_v),
+            u_max_v: self.u_max_v.unwrap_or(d.u_max_v),
+            band,
+            zeta_min: self.zeta_min.unwrap_or(d.zeta_min),
+            pm_v_min_deg: self.pm_v_min_deg.unwrap_or(d.pm_v_min_deg),
+        }
+    }
 }
 
 /// How a DG's inverter is modelled (`docs/design.md` §3.1).
@@ -373,6 +436,11 @@ impl Config {
                 return fail(k("cost"), e.0);
             }
         }
+        for i in 0..self.dg.len() {
+            if self.dg_model(i) == DgModel::DoubleLoop {
+                self.inner_gains(i)?;
+            }
+        }
         // The steady-state frequency f_min + h·P/S_base must stay in range up to rated load.
         let rated = self.rated_load_w();
         let f_rated = g.f_min_hz + g.h_hz_per_pu * rated / g.s_base_va;
@@ -528,6 +596,58 @@ impl Config {
             })
         } else {
             self.filter(i)
+        }
+    }
+
+    /// The band a double loop's resonance follows: `[f_min, f_nom, f_max]`.
+    pub fn band(&self) -> Band {
+        Band {
+            f_min_hz: self.grid.f_min_hz,
+            f_nom_hz: self.f_nom_hz(),
+            f_max_hz: self.grid.f_max_hz,
+        }
+    }
+
+    /// The double loop of DG `i` at the DSP's rate [`controller::SAMPLE_RATE_HZ`]: designed
+    /// from its filter with `[grid.inner]`'s targets, or `[grid.inner]`'s gains, checked
+    /// (`design::inner`). An error names `grid.inner` (or the missing filter key) and why.
+    pub fn inner_gains(&self, i: usize) -> Result<InnerGains<f64>, ConfigError> {
+        let f = self.filter(i)?;
+        let filter = LcFilter {
+            l_f_h: f.l_f_h,
+            r_f_ohm: f.r_f_ohm,
+            c_f_f: f.c_f_f,
+            r_d_ohm: f.r_d_ohm,
+        };
+        let t = &self.grid.inner;
+        let spec = t.spec(self.band());
+        let key = |e: crate::inner::InnerDesignError| ConfigError {
+            key: "grid.inner".into(),
+            message: format!("dg[{i}] ({}): {}", one_line(&self.dg[i].name), e.0),
+        };
+        let f_s = controller::SAMPLE_RATE_HZ;
+        match (t.kp_v_a_per_v, t.kr_v_a_per_vs, t.kp_i_v_per_a) {
+            (None, None, None) => Ok(crate::inner::design(&filter, f_s, &spec)
+                .map_err(key)?
+                .gains),
+            (Some(kp_v), Some(kr), Some(kp_i)) => {
+                let gains = InnerGains {
+                    kp_v_a_per_v: kp_v,
+                    kr_v_a_per_vs: kr,
+                    w_r_rad_s: spec.w_r_rad_s,
+                    kp_i_v_per_a: kp_i,
+                    k_ff_i: spec.k_ff_i,
+                    k_ff_v: spec.k_ff_v,
+                    u_max_v: spec.u_max_v,
+                };
+                crate::inner::check(&filter, f_s, &gains, &spec.band).map_err(key)?;
+                Ok(gains)
+            }
+            _ => fail(
+                "grid.inner",
+                "give all three of kp_v_a_per_v, kr_v_a_per_vs, kp_i_v_per_a (gains \
+                 checked as given), or none (gains designed)",
+            ),
         }
     }
 

@@ -77,7 +77,9 @@ pub struct InnerSpec {
     /// Current-loop crossover over voltage-loop crossover, > 1. Default 4.
     pub bandwidth_ratio: f64,
     /// Time constant of the resonant term's error envelope, in cycles of `band.f_nom_hz`, > 0.
-    /// Default 1 (20 ms at 50 Hz: the error settles to 5 % in three cycles).
+    /// Default 0.2 (4 ms at 50 Hz). A slower envelope lets a load step move each DG's output
+    /// voltage by the same volts, so the DGs' `P_i/φ_i` part and their phases drift apart
+    /// (`docs/design.md` §3.5: the synchronisation spread against `τ_r`).
     pub tau_r_cycles: f64,
     /// Damping of the resonance, rad/s, ≥ 0. Default 0 (ideal: zero steady-state error).
     pub w_r_rad_s: f64,
@@ -103,7 +105,7 @@ impl Default for InnerSpec {
             pm_i_deg: 60.0,
             delay_samples: 1.5,
             bandwidth_ratio: 4.0,
-            tau_r_cycles: 1.0,
+            tau_r_cycles: 0.2,
             w_r_rad_s: 0.0,
             k_ff_i: 1.0,
             k_ff_v: 1.0,
@@ -810,15 +812,32 @@ mod tests {
 
     #[test]
     fn the_paper_filters_meet_the_targets() {
-        for f in [LcFilter::TABLE_1, LcFilter::TABLE_2] {
-            let d = designed(&f);
+        // With a slow resonant term (one cycle) the voltage crossover is the proportional
+        // part's within 2 %; the default (0.2 cycles) adds gain there and moves it up by about
+        // 10 % (Table 1: 216 Hz against 196 Hz).
+        for (tau_r_cycles, tol_cv) in [(1.0, 0.02), (InnerSpec::default().tau_r_cycles, 0.12)] {
+            for f in [LcFilter::TABLE_1, LcFilter::TABLE_2] {
+                let spec = InnerSpec {
+                    tau_r_cycles,
+                    ..InnerSpec::default()
+                };
+                meets_the_targets(&design(&f, FS, &spec).unwrap(), tol_cv);
+            }
+        }
+    }
+
+    fn meets_the_targets(d: &InnerDesign, tol_cv: f64) {
+        {
             let r = &d.report;
             assert!(r.max_radius < POLE_RADIUS_MAX, "{r}");
             // The exact sampled model against the continuous one of step 1.
             let pm_i = r.current.phase_margin_deg().unwrap();
             assert!((pm_i - 60.0).abs() < 1.0, "PM_i {pm_i}");
             let f_cv = r.voltage.crossover_hz().unwrap();
-            assert!((f_cv / d.f_cv_target_hz - 1.0).abs() < 0.02, "f_cv {f_cv}");
+            assert!(
+                (f_cv / d.f_cv_target_hz - 1.0).abs() < tol_cv,
+                "f_cv {f_cv}"
+            );
             // The envelope's time constant against its first-order prediction.
             let tau = -1.0 / (FS * r.max_radius.ln());
             assert!((tau / d.tau_r_target_s - 1.0).abs() < 0.1, "τ {tau}");

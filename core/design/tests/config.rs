@@ -135,11 +135,36 @@ fn dg_model_by_grid_per_dg_and_by_its_older_name() {
     use design::DgModel;
     let c = Config::from_toml_str(GOOD).unwrap();
     assert_eq!(c.dg_model(0), DgModel::DEFAULT);
-    let grid = GOOD.replace(
+    // A double loop needs the filter it regulates; its gains are designed from it.
+    let filter = "l_f_h = 1.5e-3\nr_f_ohm = 0.4\nc_f_f = 20e-6\nr_d_ohm = 3.3\n";
+    let e = err(&GOOD.replace(
         "w_c_rad_s = 314.159\n",
         "w_c_rad_s = 314.159\ndg_model = \"double-loop\"\n",
+    ));
+    assert!(e.starts_with("dg[0].l_f_h: missing"), "{e}");
+    let grid = GOOD.replace(
+        "w_c_rad_s = 314.159\n",
+        &format!("w_c_rad_s = 314.159\ndg_model = \"double-loop\"\n{filter}"),
     );
     let c = Config::from_toml_str(&grid).unwrap();
+    let g = c.inner_gains(0).unwrap();
+    assert!(g.kp_i_v_per_a > 0.0 && g.kr_v_a_per_vs > 0.0, "{g:?}");
+    // Gains given outright are checked: an unstable current loop is named.
+    let unstable = grid.replacen(
+        "[[dg]]",
+        "[grid.inner]\nkp_v_a_per_v = 0.045\nkr_v_a_per_vs = 9.0\nkp_i_v_per_a = 40.0\n\n[[dg]]",
+        1,
+    );
+    let e = err(&unstable);
+    assert!(
+        e.starts_with("grid.inner: dg[0] (")
+            && e.contains("kp_i_v_per_a = 40")
+            && e.contains("unstable"),
+        "{e}"
+    );
+    assert!(!e.contains('\n'));
+    let partial = grid.replacen("[[dg]]", "[grid.inner]\nkp_i_v_per_a = 7.0\n\n[[dg]]", 1);
+    assert!(err(&partial).starts_with("grid.inner: give all three"));
     assert_eq!(c.dg_model(0), DgModel::DoubleLoop);
     assert_eq!(c.dg_model(1), DgModel::DoubleLoop);
     // Per DG over the grid's choice.

@@ -90,10 +90,24 @@ impl std::fmt::Display for CircuitError {
 
 impl std::error::Error for CircuitError {}
 
-/// A string of DGs: their branches, in string order.
+/// What drives a DG's filter (`docs/design.md` §3.1, §3.5).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Source {
+    /// The DG's command itself: the bridge voltage of an averaged inverter (its reference
+    /// without voltage control, or in EMT the double loop's command computed outside the
+    /// network), or, with no filter, the output voltage of an ideal loop.
+    Reference,
+    /// The double loop of `controller::inner` regulating the output voltage: in phasor
+    /// fidelity the DG is the loop's closed-loop Thevenin equivalent
+    /// (`V_o = G·V_ref − Z_o·I`); in EMT fidelity its command is the bridge voltage.
+    DoubleLoop(inverter::Inverter),
+}
+
+/// A string of DGs: their branches, in string order, and what drives each.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Circuit {
     pub branches: Vec<Branch>,
+    sources: Vec<Source>,
 }
 
 fn check_value(x: f64, what: &str) -> Result<(), CircuitError> {
@@ -107,7 +121,44 @@ fn check_value(x: f64, what: &str) -> Result<(), CircuitError> {
 }
 
 impl Circuit {
+    /// A string whose DGs are all driven by their commands ([`Source::Reference`]).
     pub fn new(branches: Vec<Branch>) -> Result<Circuit, CircuitError> {
+        let sources = vec![Source::Reference; branches.len()];
+        Circuit::with_sources(branches, sources)
+    }
+
+    /// A string with one [`Source`] per DG. A double loop needs a filter with a capacitor, and
+    /// valid gains.
+    pub fn with_sources(
+        branches: Vec<Branch>,
+        sources: Vec<Source>,
+    ) -> Result<Circuit, CircuitError> {
+        if sources.len() != branches.len() {
+            return Err(CircuitError(format!(
+                "{} sources for {} DGs",
+                sources.len(),
+                branches.len()
+            )));
+        }
+        for (i, (s, b)) in sources.iter().zip(&branches).enumerate() {
+            if let Source::DoubleLoop(inv) = s {
+                if inverter::LcFilter::of(b) != *inv.filter() {
+                    return Err(CircuitError(format!(
+                        "DG {i}: the double loop's filter is not the branch's"
+                    )));
+                }
+            }
+        }
+        Circuit::check_branches(&branches)?;
+        Ok(Circuit { branches, sources })
+    }
+
+    /// What drives DG `i`.
+    pub fn source(&self, i: usize) -> &Source {
+        &self.sources[i]
+    }
+
+    fn check_branches(branches: &[Branch]) -> Result<(), CircuitError> {
         if branches.is_empty() {
             return Err(CircuitError("a string needs at least one DG".into()));
         }
@@ -124,7 +175,7 @@ impl Circuit {
                 )));
             }
         }
-        Ok(Circuit { branches })
+        Ok(())
     }
 
     pub fn n(&self) -> usize {

@@ -1,6 +1,6 @@
 //! Quasi-static phasor solution of the string (eqs. 3–7 with filters and line resistance).
 
-use crate::{check_load, Circuit, CircuitError, Load};
+use crate::{check_load, Circuit, CircuitError, Load, Source};
 use num_complex::Complex64;
 
 /// The steady AC state of the string for given source phasors.
@@ -30,8 +30,38 @@ pub struct Thevenin {
 }
 
 impl Circuit {
-    /// The Thevenin equivalent of DG `i`'s filter at angular frequency `omega`.
+    /// The Thevenin equivalent of DG `i` at angular frequency `omega`: its passive filter, or
+    /// with a double loop the closed loop's, its resonance at `omega`.
     pub fn thevenin(&self, i: usize, omega: f64) -> Thevenin {
+        self.thevenin_dg(i, omega, omega)
+    }
+
+    /// [`thevenin`](Self::thevenin) for a DG whose own angular frequency is `omega_dg`: a
+    /// double loop's resonance follows it, so its reference passes with `G(jω_dg)` and the
+    /// current at `omega` sees `Z_o(jω)` (both with the resonance at `omega_dg`).
+    pub fn thevenin_dg(&self, i: usize, omega: f64, omega_dg: f64) -> Thevenin {
+        match *self.source(i) {
+            Source::Reference => self.filter_thevenin(i, omega),
+            Source::DoubleLoop(ref inv) => {
+                let w_res = if omega_dg.is_finite() && omega_dg > 0.0 {
+                    omega_dg
+                } else {
+                    omega
+                };
+                if w_res == omega {
+                    inv.response(omega, w_res)
+                } else {
+                    Thevenin {
+                        k: inv.response(w_res, w_res).k,
+                        z_th: inv.response(omega, w_res).z_th,
+                    }
+                }
+            }
+        }
+    }
+
+    /// The Thevenin equivalent of DG `i`'s passive filter at angular frequency `omega`.
+    fn filter_thevenin(&self, i: usize, omega: f64) -> Thevenin {
         let b = &self.branches[i];
         let z_l = Complex64::new(b.r_f_ohm, omega * b.l_f_h);
         if b.c_f_f > 0.0 {
@@ -113,7 +143,31 @@ impl Circuit {
         load: &Load,
         out: &mut Solution,
     ) -> Result<(), CircuitError> {
+        self.solve_phasor_dg_into(v_rms, theta_rad, omega_rad_s, None, load, out)
+    }
+
+    /// [`Circuit::solve_phasor_into`] with each DG's own angular frequency `omega_dg`
+    /// (rad/s), which a double loop's resonance follows ([`Circuit::thevenin_dg`]); `None`:
+    /// `omega_rad_s` for all.
+    pub fn solve_phasor_dg_into(
+        &self,
+        v_rms: &[f64],
+        theta_rad: &[f64],
+        omega_rad_s: f64,
+        omega_dg: Option<&[f64]>,
+        load: &Load,
+        out: &mut Solution,
+    ) -> Result<(), CircuitError> {
         self.check_phasor_inputs(v_rms, theta_rad, omega_rad_s, load)?;
+        if let Some(w) = omega_dg {
+            if w.len() != self.n() {
+                return Err(CircuitError(format!(
+                    "{} angular frequencies for {} DGs",
+                    w.len(),
+                    self.n()
+                )));
+            }
+        }
         let n = self.n();
         let z_load = Complex64::new(load.r_ohm, omega_rad_s * load.l_h);
         let mut z = z_load;
@@ -124,7 +178,7 @@ impl Circuit {
         // First pass: the source phasors go into `v_out` and each Thevenin impedance into
         // (`p_w`, `q_var`) as (re, im) until the second pass replaces them.
         for (k, b) in self.branches.iter().enumerate() {
-            let th = self.thevenin(k, omega_rad_s);
+            let th = self.thevenin_dg(k, omega_rad_s, omega_dg.map_or(omega_rad_s, |w| w[k]));
             let v = Complex64::from_polar(v_rms[k], theta_rad[k]) * th.k;
             out.v_out[k] = v;
             out.p_w[k] = th.z_th.re;

@@ -53,6 +53,9 @@ pub struct NetOutputs {
     pub q_var: Vec<f64>,
     /// Each DG's instantaneous terminal voltage, V.
     pub v_out_inst_v: Vec<f64>,
+    /// Each DG's instantaneous filter inductor current, A (what a double loop's inner loop
+    /// measures; the string current for a DG without a capacitor).
+    pub i_f_inst_a: Vec<f64>,
     /// PCC (load) voltage, RMS and instantaneous, V.
     pub v_pcc_rms_v: f64,
     pub v_pcc_inst_v: f64,
@@ -67,6 +70,7 @@ impl Clone for NetOutputs {
             p_w: self.p_w.clone(),
             q_var: self.q_var.clone(),
             v_out_inst_v: self.v_out_inst_v.clone(),
+            i_f_inst_a: self.i_f_inst_a.clone(),
             ..*self
         }
     }
@@ -79,6 +83,7 @@ impl Clone for NetOutputs {
         self.p_w.clone_from(&o.p_w);
         self.q_var.clone_from(&o.q_var);
         self.v_out_inst_v.clone_from(&o.v_out_inst_v);
+        self.i_f_inst_a.clone_from(&o.i_f_inst_a);
         self.v_pcc_rms_v = o.v_pcc_rms_v;
         self.v_pcc_inst_v = o.v_pcc_inst_v;
         self.p_load_w = o.p_load_w;
@@ -127,7 +132,12 @@ impl NetOutputs {
         if let Some((name, x)) = scalars.iter().find(|(_, x)| !x.is_finite()) {
             return Some(format!("{name} = {x}"));
         }
-        for (name, v) in [("P", &o.p_w), ("Q", &o.q_var), ("v", &o.v_out_inst_v)] {
+        for (name, v) in [
+            ("P", &o.p_w),
+            ("Q", &o.q_var),
+            ("v", &o.v_out_inst_v),
+            ("i_f", &o.i_f_inst_a),
+        ] {
             if let Some(k) = v.iter().position(|x| !x.is_finite()) {
                 return Some(format!("{name}_{} = {}", k + 1, v[k]));
             }
@@ -181,6 +191,7 @@ impl StringModel {
                 p_w: vec![0.0; n],
                 q_var: vec![0.0; n],
                 v_out_inst_v: vec![0.0; n],
+                i_f_inst_a: vec![0.0; n],
                 ..NetOutputs::default()
             },
             sol: Solution {
@@ -288,12 +299,31 @@ impl StringModel {
     fn phasor(&mut self, inp: &NetInputs<'_>) -> Result<(), CircuitError> {
         let omega = self.omega(inp.omega_rad_s);
         let s = &mut self.sol;
-        self.circuit
-            .solve_phasor_into(inp.v_rms, inp.theta_rad, omega, &inp.load, s)?;
+        self.circuit.solve_phasor_dg_into(
+            inp.v_rms,
+            inp.theta_rad,
+            omega,
+            Some(inp.omega_rad_s),
+            &inp.load,
+            s,
+        )?;
         let o = &mut self.out;
         o.i_rms_a = s.i_rms_a;
         o.i_inst_a = SQRT_2 * s.i.im;
         set_all(&mut o.v_out_inst_v, s.v_out.iter().map(|v| SQRT_2 * v.im));
+        // The inductor current: the string current plus the capacitor branch's.
+        let c = &self.circuit;
+        set_all(
+            &mut o.i_f_inst_a,
+            s.v_out.iter().zip(&c.branches).map(|(v, b)| {
+                let i_c = if b.c_f_f > 0.0 {
+                    *v / Complex64::new(b.r_d_ohm, -1.0 / (omega * b.c_f_f))
+                } else {
+                    Complex64::new(0.0, 0.0)
+                };
+                SQRT_2 * (s.i + i_c).im
+            }),
+        );
         set_all(&mut o.p_w, s.p_w.iter().copied());
         set_all(&mut o.q_var, s.q_var.iter().copied());
         o.v_pcc_rms_v = s.v_pcc.norm();
@@ -344,6 +374,7 @@ impl StringModel {
                 out.i_rms_a = i_rms;
                 out.i_inst_a = o.i_s_a;
                 set_all(&mut out.v_out_inst_v, o.v_out_v.iter().copied());
+                set_all(&mut out.i_f_inst_a, emt.state().i_f_a.iter().copied());
                 out.v_pcc_rms_v = v_pcc_rms;
                 out.v_pcc_inst_v = o.v_pcc_v;
                 out.p_load_w = ml.p_w;

@@ -140,6 +140,7 @@ impl Fmi2Model for CascadedNetworkFmu {
                 p_w: vec![0.0; n],
                 q_var: vec![0.0; n],
                 v_out_inst_v: vec![0.0; n],
+                i_f_inst_a: vec![0.0; n],
                 ..NetOutputs::default()
             },
             omega_nom: TAU * d.f_nom_hz,

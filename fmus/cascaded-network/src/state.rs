@@ -24,6 +24,7 @@ pub(crate) fn write(m: &CascadedNetworkFmu, out: &mut Vec<u8>) {
     w.f64s(&o.p_w);
     w.f64s(&o.q_var);
     w.f64s(&o.v_out_inst_v);
+    w.f64s(&o.i_f_inst_a);
     w.bool(m.model.is_some());
     if let Some(sm) = &m.model {
         match sm.emt() {
@@ -69,8 +70,9 @@ pub(crate) fn read(m: &mut CascadedNetworkFmu, bytes: &[u8]) -> Result<(), Strin
     let p = r.f64s()?;
     let q = r.f64s()?;
     let vo = r.f64s()?;
+    let i_f = r.f64s()?;
     let has_model = r.bool()?;
-    let lens_ok = [&p, &q, &vo].iter().all(|x| x.len() == n) && og.len() == 6;
+    let lens_ok = [&p, &q, &vo, &i_f].iter().all(|x| x.len() == n) && og.len() == 6;
     if !lens_ok || !(next.fidelity == 1 || next.fidelity == 2) {
         return Err("state blocks have the wrong length or fidelity".into());
     }
@@ -84,6 +86,7 @@ pub(crate) fn read(m: &mut CascadedNetworkFmu, bytes: &[u8]) -> Result<(), Strin
         p_w: p,
         q_var: q,
         v_out_inst_v: vo,
+        i_f_inst_a: i_f,
     };
     next.model = None;
     if has_model {
