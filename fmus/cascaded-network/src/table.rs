@@ -146,19 +146,26 @@ pub(crate) fn check_fidelity(value: i32) -> Result<(), String> {
     }
 }
 
+#[cold]
+#[inline(never)]
+fn not_finite(value: f64) -> String {
+    format!("value {value} is not finite (the network has no defined answer to it)")
+}
+
 /// The checks the rows name.
 impl CascadedNetworkFmu {
     fn fidelity_code(&self, value: i32) -> Result<(), String> {
         check_fidelity(value)
     }
 
+    /// Inlined into `fmi2SetReal` (every per-DG input names it); the message is built out of
+    /// line.
+    #[inline(always)]
     fn finite(&self, value: f64) -> Result<(), String> {
         if value.is_finite() {
             Ok(())
         } else {
-            Err(format!(
-                "value {value} is not finite (the network has no defined answer to it)"
-            ))
+            Err(not_finite(value))
         }
     }
 
