@@ -56,7 +56,7 @@ pub fn replay(cfg: &Config, dg: usize, proportional: bool, csv: &str) -> Result<
     let mut law = DgLaw::new(cfg.params(dg - 1, proportional), dt).map_err(|e| format!("{e:?}"))?;
     let mut st = law.initial_state(&curves, 0.0);
     let mut out = String::new();
-    sim::csv::push_record(
+    trace::csv::push_record(
         &mut out,
         [
             "t_s",
@@ -96,7 +96,7 @@ pub fn replay(cfg: &Config, dg: usize, proportional: bool, csv: &str) -> Result<
             o.p_f_w,
             o.q_f_w,
         ];
-        sim::csv::push_record(
+        trace::csv::push_record(
             &mut out,
             outputs
                 .iter()

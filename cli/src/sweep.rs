@@ -399,10 +399,10 @@ pub fn columns(n: usize) -> Vec<String> {
 }
 
 /// The tidy table: one row per scenario, numbers in shortest round-trip form (an empty field:
-/// not available), written with [`sim::csv`].
+/// not available), written with [`trace::csv`].
 pub fn to_csv(rows: &[Row], n: usize) -> String {
     let mut s = String::new();
-    sim::csv::push_record(&mut s, columns(n));
+    trace::csv::push_record(&mut s, columns(n));
     for r in rows {
         let m = &r.summary;
         let f_mean = m.f.iter().sum::<f64>() / m.f.len().max(1) as f64;
@@ -429,7 +429,7 @@ pub fn to_csv(rows: &[Row], n: usize) -> String {
         for per in [&m.f, &m.p, &m.q, &m.phi] {
             v.extend(per.iter().map(|&x| num(x)));
         }
-        sim::csv::push_record(&mut s, v);
+        trace::csv::push_record(&mut s, v);
     }
     s
 }

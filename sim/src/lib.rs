@@ -16,7 +16,6 @@
 
 #![forbid(unsafe_code)]
 
-pub mod csv;
 pub mod driver;
 pub mod law;
 pub mod native;
@@ -24,12 +23,14 @@ pub mod scenario;
 pub mod summary;
 pub mod trace;
 
+/// The recorded time series of a run (crate `trace`, shared with the FMU importer's master).
+pub use ::trace::Trace;
 pub use driver::{drive, Observer, Progress, Snapshot, Stepper};
 pub use law::Law;
 pub use native::{Fidelity, Loop, Plant, SchemeKind};
 pub use scenario::Scenario;
 pub use summary::{summarise, IntervalSummary, Summaries};
-pub use trace::{tagc, trace_names, trace_row, Trace, TraceRecorder};
+pub use trace::{tagc, trace_names, trace_row, TraceRecorder};
 
 /// The result of a run.
 #[derive(Clone, Debug)]

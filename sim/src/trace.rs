@@ -1,34 +1,12 @@
-//! The recorded time series (`results.csv`): its columns, one row of a snapshot, and the
-//! [`TraceRecorder`] observer that records a run — every `record_dt_s`, and in EMT fidelity at
-//! every step within ±40 ms of each load change (the dense windows of the paper's Fig. 7),
-//! whichever stepper runs it.
+//! The recorded time series (`results.csv`, a [`Trace`]): its columns, one row of a
+//! snapshot, and the [`TraceRecorder`] observer that records a run — every `record_dt_s`, and
+//! in EMT fidelity at every step within ±40 ms of each load change (the dense windows of the
+//! paper's Fig. 7), whichever stepper runs it.
 
 use crate::driver::{Observer, Snapshot, Stepper};
 use crate::native::{Fidelity, Plant};
 use crate::scenario::Scenario;
-
-/// A recorded time series: one row per sample, columns named.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Trace {
-    pub names: Vec<String>,
-    pub rows: Vec<Vec<f64>>,
-}
-
-impl Trace {
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let k = self.names.iter().position(|n| n == name)?;
-        Some(self.rows.iter().map(|r| r[k]).collect())
-    }
-
-    pub fn to_csv(&self) -> String {
-        let mut s = String::new();
-        crate::csv::push_record(&mut s, &self.names);
-        for r in &self.rows {
-            crate::csv::push_record(&mut s, r.iter().map(|x| format!("{x}")));
-        }
-        s
-    }
-}
+use trace::Trace;
 
 /// Column names of a trace of `n` DGs.
 pub fn trace_names(n: usize, fidelity: Fidelity) -> Vec<String> {
@@ -129,10 +107,7 @@ impl<'a> TraceRecorder<'a> {
                 .step_index(scenario.run.record_dt_s.unwrap_or(1e-3))
                 .max(1),
             dense,
-            trace: Trace {
-                names: trace_names(plant.n(), fidelity),
-                rows: Vec::new(),
-            },
+            trace: Trace::new(trace_names(plant.n(), fidelity)),
         }
     }
 
@@ -150,7 +125,7 @@ impl<S: Stepper + ?Sized> Observer<S> for TraceRecorder<'_> {
 
     fn observe(&mut self, _: u64, stepper: &mut S) -> Result<(), String> {
         let row = trace_row(self.plant, stepper.snapshot()?, self.fidelity);
-        self.trace.rows.push(row);
+        self.trace.push(&row);
         Ok(())
     }
 }

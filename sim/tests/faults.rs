@@ -101,7 +101,7 @@ fn load_disconnected_and_reconnected() {
             back.p_load,
             on.p_load
         );
-        for row in &r.trace.rows {
+        for row in r.trace.rows() {
             assert!(row.iter().all(|x| x.is_finite()), "{row:?}");
         }
     }

@@ -49,14 +49,10 @@ pub fn xy(trace: &Trace, name: &str) -> Vec<(f64, f64)> {
 
 /// `(t, f(row))` for a function of several columns.
 pub fn derived(trace: &Trace, names: &[String], f: impl Fn(&[f64]) -> f64) -> Vec<(f64, f64)> {
-    let idx: Vec<usize> = names
-        .iter()
-        .filter_map(|n| trace.names.iter().position(|m| m == n))
-        .collect();
-    let t = trace.names.iter().position(|m| m == "t_s").unwrap_or(0);
+    let idx: Vec<usize> = names.iter().filter_map(|n| trace.position(n)).collect();
+    let t = trace.position("t_s").unwrap_or(0);
     trace
-        .rows
-        .iter()
+        .rows()
         .map(|r| {
             let v: Vec<f64> = idx.iter().map(|&k| r[k]).collect();
             (r[t], f(&v))

@@ -96,5 +96,6 @@ pub use fmi2::{Status, StatusKind};
 pub use fmu::{file_uri, Fmu, VarRef, PLATFORM_FOLDER};
 pub use instance::{FmuState, Instance, InstanceOptions};
 pub use logging::{orphan_log_records, take_orphan_log_records, LogCallback, LogRecord};
-pub use master::{Algorithm, Recorder, System, Value};
+pub use master::{Algorithm, System, Value};
 pub use model_description::{Causality, TypeKind, Variability};
+pub use trace::Trace;

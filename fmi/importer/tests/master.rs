@@ -52,7 +52,7 @@ fn ring(t: &TestFmu, algorithm: Algorithm) -> System {
 }
 
 fn column(sys: &System, name: &str) -> Vec<f64> {
-    sys.recorder().column(name).unwrap()
+    sys.trace().column(name).unwrap()
 }
 
 #[test]
@@ -242,12 +242,12 @@ fn recorder_writes_csv_and_honours_record_every() {
     sys.record_all_outputs().unwrap();
     sys.set_record_every(2);
     sys.simulate(0.0, 0.5, 0.125).unwrap();
-    let rec = sys.recorder();
+    let rec = sys.trace();
     assert_eq!(
         rec.names(),
-        &["q.x", "q.y", "q.steps", "q.resource_ok", "q.positive"]
+        &["t", "q.x", "q.y", "q.steps", "q.resource_ok", "q.positive"]
     );
-    assert_eq!(rec.times(), &[0.0, 0.25, 0.5]);
+    assert_eq!(rec.column("t").unwrap(), [0.0, 0.25, 0.5]);
     let csv = rec.to_csv();
     let mut lines = csv.lines();
     assert_eq!(
@@ -354,7 +354,7 @@ fn system_runs_in_another_thread() {
     let handle = std::thread::spawn(move || {
         let mut sys = sys;
         sys.simulate(0.0, 1.0, H).unwrap();
-        sys.recorder().len()
+        sys.trace().len()
     });
     assert_eq!(handle.join().unwrap(), 11);
 }

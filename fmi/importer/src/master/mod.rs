@@ -2,7 +2,8 @@
 //!
 //! A [`System`] holds named instances (of one or several FMUs), connections
 //! `"src.output" → "dst.input"` (Real → Real, Integer/Enumeration → Integer/Enumeration,
-//! Boolean → Boolean), start values, input functions of time, and a [`Recorder`].
+//! Boolean → Boolean), start values, input functions of time, and a recorder that records
+//! chosen variables into a [`Trace`](trace::Trace) ([`System::trace`], [`System::write_csv`]).
 //!
 //! # Semantics, exactly
 //!
@@ -82,12 +83,12 @@ use std::fmt;
 use std::ops::Range;
 
 pub use error::MasterError;
-pub use record::Recorder;
 pub use value::Value;
 
 use cache::ReadCache;
 use error::Result;
 use plan::{InputBatch, Transfer};
+use record::Recorder;
 use value::Kind;
 use wiring::{Connection, InputFn, Node, Port, Start};
 

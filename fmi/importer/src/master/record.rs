@@ -1,10 +1,13 @@
-//! Recording: the [`Recorder`], the system's observer — stepping does not record; after
+//! Recording: the `Recorder`, the system's observer — stepping does not record; after
 //! initialisation and after every step the system shows its state to the recorder, which reads
-//! the recorded variables when it wants that step (the first, and every `m`-th) — and its CSV.
+//! the recorded variables when it wants that step (the first, and every `m`-th) into a
+//! [`Trace`] (crate `trace`, the simulation's trace type), with its CSV.
 
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::BufWriter;
 use std::path::Path;
+
+use trace::Trace;
 
 use super::error::{MasterError, Result};
 use super::value::Kind;
@@ -21,12 +24,11 @@ struct RecGroup {
     cols: Vec<usize>,
 }
 
-/// Recorded results: one row per recorded time, one column per recorded variable.
+/// The system's observer: which variables it reads, how often, and the [`Trace`] it records
+/// them in (column `t`, then one column per recorded variable).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Recorder {
-    names: Vec<String>,
-    times: Vec<f64>,
-    rows: Vec<Vec<f64>>,
+pub(super) struct Recorder {
+    trace: Trace,
     /// The recorded variables grouped per instance and type (one `fmi2Get*` per group).
     groups: Vec<RecGroup>,
     /// Records after every `every`-th step.
@@ -35,13 +37,7 @@ pub struct Recorder {
 
 impl Default for Recorder {
     fn default() -> Self {
-        Recorder {
-            names: Vec::new(),
-            times: Vec::new(),
-            rows: Vec::new(),
-            groups: Vec::new(),
-            every: 1,
-        }
+        Recorder::new(&[], 1)
     }
 }
 
@@ -49,7 +45,9 @@ impl Recorder {
     /// An empty recorder of the variables `recorded` (in column order), every `every`-th step.
     pub(super) fn new(recorded: &[(String, Port)], every: u64) -> Recorder {
         let mut groups: Vec<RecGroup> = Vec::new();
-        for (col, (_, p)) in recorded.iter().enumerate() {
+        for (i, (_, p)) in recorded.iter().enumerate() {
+            // Column 0 is the time.
+            let col = i + 1;
             match groups
                 .iter_mut()
                 .find(|g| g.node == p.node && g.kind == p.kind)
@@ -66,11 +64,13 @@ impl Recorder {
                 }),
             }
         }
+        let names = std::iter::once("t".to_string())
+            .chain(recorded.iter().map(|(n, _)| n.clone()))
+            .collect();
         Recorder {
-            names: recorded.iter().map(|(n, _)| n.clone()).collect(),
+            trace: Trace::new(names),
             groups,
             every,
-            ..Recorder::default()
         }
     }
 
@@ -89,16 +89,17 @@ impl Recorder {
         step.is_multiple_of(self.every)
     }
 
-    /// Reads every recorded variable of `nodes` into a row at `time`; on failure, the
-    /// instance that failed.
+    /// Reads every recorded variable of `nodes` into a row at `time`; on failure (no row
+    /// recorded), the instance that failed.
     fn observe(&mut self, nodes: &[Node], time: f64) -> std::result::Result<(), (usize, FmiError)> {
         if self.groups.is_empty() {
             // Nothing recorded (a system driven by another observer): only the time.
-            self.times.push(time);
-            self.rows.push(Vec::new());
+            self.trace.push(&[time]);
             return Ok(());
         }
-        let mut row = vec![0.0; self.names.len()];
+        let len = self.trace.len();
+        let row = self.trace.push_zeros();
+        row[0] = time;
         for grp in &self.groups {
             let inst = &nodes[grp.node].instance;
             let values: std::result::Result<Vec<f64>, FmiError> = match grp.kind {
@@ -111,90 +112,19 @@ impl Recorder {
                     .map(|v| v.into_iter().map(|b| if b { 1.0 } else { 0.0 }).collect()),
                 Kind::String => Ok(vec![f64::NAN; grp.vrs.len()]),
             };
-            let values = values.map_err(|e| (grp.node, e))?;
-            for (&col, v) in grp.cols.iter().zip(values) {
-                row[col] = v;
+            match values {
+                Ok(values) => {
+                    for (&col, v) in grp.cols.iter().zip(values) {
+                        row[col] = v;
+                    }
+                }
+                Err(e) => {
+                    self.trace.truncate(len);
+                    return Err((grp.node, e));
+                }
             }
         }
-        self.times.push(time);
-        self.rows.push(row);
         Ok(())
-    }
-
-    /// Column names (`instance.variable`), without the time column.
-    pub fn names(&self) -> &[String] {
-        &self.names
-    }
-
-    /// The recorded times.
-    pub fn times(&self) -> &[f64] {
-        &self.times
-    }
-
-    /// The rows (values in [`Recorder::names`] order; Integer as `f64`, Boolean as 0/1).
-    pub fn rows(&self) -> &[Vec<f64>] {
-        &self.rows
-    }
-
-    /// Number of rows.
-    pub fn len(&self) -> usize {
-        self.times.len()
-    }
-
-    /// Whether nothing was recorded.
-    pub fn is_empty(&self) -> bool {
-        self.times.is_empty()
-    }
-
-    /// The column `name` (`"t"` gives the times).
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        if name == "t" {
-            return Some(self.times.clone());
-        }
-        let i = self.names.iter().position(|n| n == name)?;
-        Some(self.rows.iter().map(|r| r[i]).collect())
-    }
-
-    /// CSV: a header `t,<instance.variable>,...` (names quoted per RFC 4180 when needed), then
-    /// one line per row; numbers in the shortest form that reads back bit for bit (`INF`,
-    /// `-INF`, `NaN` for the non-finite values).
-    pub fn write_csv<W: Write>(&self, mut w: W) -> io::Result<()> {
-        w.write_all(b"t")?;
-        for n in &self.names {
-            w.write_all(b",")?;
-            w.write_all(csv_field(n).as_bytes())?;
-        }
-        w.write_all(b"\n")?;
-        for (t, row) in self.times.iter().zip(&self.rows) {
-            w.write_all(model_description::format_f64(*t).as_bytes())?;
-            for v in row {
-                w.write_all(b",")?;
-                w.write_all(model_description::format_f64(*v).as_bytes())?;
-            }
-            w.write_all(b"\n")?;
-        }
-        w.flush()
-    }
-
-    /// [`Recorder::write_csv`] into a string.
-    pub fn to_csv(&self) -> String {
-        let mut out = Vec::new();
-        self.write_csv(&mut out)
-            .expect("writing into a Vec cannot fail");
-        String::from_utf8(out).expect("CSV is built from UTF-8 strings")
-    }
-
-    /// [`Recorder::write_csv`] into a file.
-    pub fn save_csv(&self, path: impl AsRef<Path>) -> io::Result<()> {
-        self.write_csv(BufWriter::new(File::create(path)?))
-    }
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
     }
 }
 
@@ -210,13 +140,18 @@ impl System {
             .map_err(|(node, e)| self.fmi(node, "recording", e))
     }
 
-    /// The results so far.
-    pub fn recorder(&self) -> &Recorder {
-        &self.recorder
+    /// The results so far: column `t` (the time), then one column per recorded variable
+    /// (`instance.variable`; Integer as `f64`, Boolean as 0/1), one row per recorded step.
+    pub fn trace(&self) -> &Trace {
+        &self.recorder.trace
     }
 
-    /// Writes the results as CSV (see [`Recorder::write_csv`]).
+    /// Writes the results as CSV (see [`Trace::write_csv`]).
     pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<()> {
-        self.recorder.save_csv(path).map_err(MasterError::Io)
+        let file = File::create(path).map_err(MasterError::Io)?;
+        self.recorder
+            .trace
+            .write_csv(BufWriter::new(file))
+            .map_err(MasterError::Io)
     }
 }

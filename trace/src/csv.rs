@@ -1,8 +1,9 @@
-//! Writing CSV, the one helper every table of the project is written with (`results.csv` of
-//! a [`Trace`](crate::Trace), `cascade-fmu sweep`'s `sweep.csv`, `cascade-fmu replay`'s
-//! output): fields separated by commas, quoted as RFC 4180 says (a field holding a comma, a
-//! double quote, CR or LF is put in double quotes with its quotes doubled), one record per
-//! line ending in `\n`. How numbers read is the caller's: each writer formats its own.
+//! Writing CSV, the one helper every table of the project is written with (a
+//! [`Trace`](crate::Trace): `results.csv` and the co-simulation master's recording;
+//! `cascade-fmu sweep`'s `sweep.csv`, `cascade-fmu replay`'s output): fields separated by
+//! commas, quoted as RFC 4180 says (a field holding a comma, a double quote, CR or LF is put in
+//! double quotes with its quotes doubled), one record per line ending in `\n`. How numbers
+//! read is the caller's: each writer formats its own.
 
 use std::borrow::Cow;
 
