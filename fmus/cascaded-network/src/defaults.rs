@@ -1,8 +1,8 @@
 //! What `cascade-fmu build` writes into `resources/network.json` for a string, and how the FMU
 //! reads it back: the number of DGs, their circuits and the start values of the inputs.
 
+use fmu_common::ResourceDefaults;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 pub const NETWORK_FILE: &str = "network.json";
 
@@ -34,9 +34,23 @@ pub struct BranchSpec {
     pub r_d_ohm: f64,
 }
 
-impl NetworkDefaults {
-    pub const FORMAT: &'static str = "cascade-fmu network defaults v1";
+impl ResourceDefaults for NetworkDefaults {
+    const FILE: &'static str = NETWORK_FILE;
+    const FORMAT: &'static str = "cascade-fmu network defaults v1";
 
+    fn format(&self) -> &str {
+        &self.format
+    }
+
+    fn check(&self) -> Result<(), String> {
+        if self.branches.is_empty() || self.branches.len() != self.names.len() {
+            return Err("names and branches must list the same DGs (at least one)".into());
+        }
+        Ok(())
+    }
+}
+
+impl NetworkDefaults {
     /// From a configuration; every DG needs its filter values.
     pub fn from_config(cfg: &design::Config) -> Result<NetworkDefaults, String> {
         let mut branches = Vec::with_capacity(cfg.dg.len());
@@ -64,19 +78,9 @@ impl NetworkDefaults {
         })
     }
 
+    /// `resources/network.json` read back (see `fmu_common::defaults_from_json`).
     pub fn from_json(text: &str) -> Result<NetworkDefaults, String> {
-        let d: NetworkDefaults = serde_json::from_str(text).map_err(|e| e.to_string())?;
-        if d.format != Self::FORMAT {
-            return Err(format!(
-                "format `{}` is not `{}`",
-                design::config::one_line(&d.format),
-                Self::FORMAT
-            ));
-        }
-        if d.branches.is_empty() || d.branches.len() != d.names.len() {
-            return Err("names and branches must list the same DGs (at least one)".into());
-        }
-        Ok(d)
+        fmu_common::defaults_from_json(text)
     }
 
     pub fn to_json(&self) -> String {
@@ -86,11 +90,4 @@ impl NetworkDefaults {
     pub fn n(&self) -> usize {
         self.branches.len()
     }
-}
-
-/// `resources/network.json` of the folder the importer named.
-pub(crate) fn read_defaults(resource_dir: Option<&Path>) -> Result<NetworkDefaults, String> {
-    let dir = resource_dir.ok_or("no fmuResourceLocation given: resources/ is needed")?;
-    let text = fmu_common::read_resource(dir, NETWORK_FILE)?;
-    NetworkDefaults::from_json(&text).map_err(|e| format!("resources/{NETWORK_FILE}: {e}"))
 }

@@ -2,8 +2,7 @@
 //! model's fields (where the variable table's rows keep their values), the circuit they
 //! describe, initialisation and the step, and the warnings a step reports.
 
-use crate::defaults::read_defaults;
-use crate::{BranchSpec, Dg};
+use crate::{BranchSpec, Dg, NetworkDefaults};
 use fmi_export::model::{Fmi2Model, InstantiateArgs, StepOutcome, VariableInfo};
 use fmi_export::Logger;
 use fmu_common::table::Copies;
@@ -116,12 +115,15 @@ impl Fmi2Model for CascadedNetworkFmu {
 
     fn expected_guid(resource_dir: Option<&Path>) -> Result<Cow<'static, str>, String> {
         Ok(Cow::Owned(
-            crate::model_description(&read_defaults(resource_dir)?)?.guid,
+            crate::model_description(
+                &fmu_common::read_defaults::<NetworkDefaults>(resource_dir)?.1,
+            )?
+            .guid,
         ))
     }
 
     fn instantiate(args: &InstantiateArgs<'_>, _log: &Logger) -> Result<Self, String> {
-        let d = read_defaults(args.resource_dir)?;
+        let (_, d) = fmu_common::read_defaults::<NetworkDefaults>(args.resource_dir)?;
         let n = Dg::count_in(&d);
         let mut m = CascadedNetworkFmu {
             vars: fmu_common::variable_infos(&crate::variables(&d)),

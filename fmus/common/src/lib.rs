@@ -2,17 +2,22 @@
 //! and the FMI layer (`fmi-export`): the same rows become the runtime's [`VariableInfo`] (what
 //! may be set when), the `modelDescription.xml` and its GUID, and the HTML documentation.
 //! [`variable_table!`] (module [`table`]) writes such a table, one row per variable, and the
-//! get/set dispatch and state serialisation that go with it.
+//! get/set dispatch and state serialisation that go with it. [`read_defaults`] reads the
+//! defaults `cascade-fmu build` writes into an FMU's `resources/` ([`ResourceDefaults`]).
 
 #![forbid(unsafe_code)]
 
+mod resources;
 pub mod table;
+
+pub use resources::{
+    defaults_from_json, read_defaults, read_resource, ResourceDefaults, MAX_RESOURCE_BYTES,
+};
 
 use fmi_export::model::{capabilities, log_categories, BaseType, Fmi2Model, VariableInfo};
 use model_description::builder::{LogCategoryDef, ModelInfo, VarDef, VarType};
 use model_description::{build, FmiModelDescription};
 use std::collections::HashSet;
-use std::path::Path;
 use std::sync::{Mutex, OnceLock};
 
 /// A `'static` copy of a variable name made at run time (tables whose size depends on the
@@ -165,65 +170,4 @@ pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str
         id = esc(md.model_identifier().unwrap_or("")),
         guid = esc(&md.guid),
     )
-}
-
-/// The largest resource file read, bytes (a dispatch table at `design::table::MAX_SEGMENTS`
-/// breakpoints for 100 DGs is about 130 MB).
-pub const MAX_RESOURCE_BYTES: u64 = 256 << 20;
-
-/// Reads a text file of the FMU's resources (or a file a parameter names): a regular file of at
-/// most [`MAX_RESOURCE_BYTES`]. A device, FIFO or folder (e.g. a parameter `"/dev/zero"`) is
-/// refused before it is opened, so that a wrong path cannot make the FMU block, or allocate
-/// without bound, inside the importer's process.
-pub fn read_resource(dir: &Path, name: &str) -> Result<String, String> {
-    use std::io::Read;
-    let p = dir.join(name);
-    let fail = |e: &dyn std::fmt::Display| format!("cannot read {}: {e}", p.display());
-    let meta = std::fs::metadata(&p).map_err(|e| fail(&e))?;
-    if !meta.is_file() {
-        return Err(fail(&"not a regular file"));
-    }
-    if meta.len() > MAX_RESOURCE_BYTES {
-        return Err(fail(&format!(
-            "{} bytes, more than the {MAX_RESOURCE_BYTES} a resource may have",
-            meta.len()
-        )));
-    }
-    let mut text = String::new();
-    std::fs::File::open(&p)
-        .map_err(|e| fail(&e))?
-        .take(MAX_RESOURCE_BYTES + 1)
-        .read_to_string(&mut text)
-        .map_err(|e| fail(&e))?;
-    if text.len() as u64 > MAX_RESOURCE_BYTES {
-        return Err(fail(&"it grew beyond the size limit while it was read"));
-    }
-    Ok(text)
-}
-
-#[cfg(test)]
-mod resource_tests {
-    use super::*;
-
-    #[test]
-    fn only_small_regular_files_are_read() {
-        let dir = std::env::temp_dir().join(format!("fmu-common-res-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(dir.join("ok.json"), "{\"a\": 1}").unwrap();
-        assert_eq!(read_resource(&dir, "ok.json").unwrap(), "{\"a\": 1}");
-        for bad in ["/dev/zero", "/dev/null", "/", "."] {
-            let e = read_resource(&dir, bad).unwrap_err();
-            assert!(e.contains("not a regular file"), "{bad}: {e}");
-        }
-        let e = read_resource(&dir, "missing.json").unwrap_err();
-        assert!(
-            e.contains("cannot read") && e.contains("missing.json"),
-            "{e}"
-        );
-        let big = std::fs::File::create(dir.join("big.json")).unwrap();
-        big.set_len(MAX_RESOURCE_BYTES + 1).unwrap();
-        let e = read_resource(&dir, "big.json").unwrap_err();
-        assert!(e.contains("more than the"), "{e}");
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
 }

@@ -3,8 +3,9 @@
 //! table (`dispatch_table.json`).
 
 use design::{Config, DispatchTable};
+use fmu_common::ResourceDefaults;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// File names inside `resources/`.
 pub const TABLE_FILE: &str = "dispatch_table.json";
@@ -40,9 +41,23 @@ fn default_w_psi() -> f64 {
     controller::PhaseRate::<f64>::off().w_psi_rad_s
 }
 
-impl ControllerDefaults {
-    pub const FORMAT: &'static str = "cascade-fmu controller defaults v1";
+impl ResourceDefaults for ControllerDefaults {
+    const FILE: &'static str = DEFAULTS_FILE;
+    const FORMAT: &'static str = "cascade-fmu controller defaults v1";
 
+    fn format(&self) -> &str {
+        &self.format
+    }
+
+    fn check(&self) -> Result<(), String> {
+        if self.names.is_empty() || self.names.len() != self.p_max_w.len() {
+            return Err("names and p_max_w must list the same DGs (at least one)".into());
+        }
+        Ok(())
+    }
+}
+
+impl ControllerDefaults {
     pub fn from_config(cfg: &Config) -> ControllerDefaults {
         let g = &cfg.grid;
         ControllerDefaults {
@@ -62,19 +77,9 @@ impl ControllerDefaults {
         }
     }
 
+    /// `resources/controller.json` read back (see `fmu_common::defaults_from_json`).
     pub fn from_json(text: &str) -> Result<ControllerDefaults, String> {
-        let d: ControllerDefaults = serde_json::from_str(text).map_err(|e| e.to_string())?;
-        if d.format != Self::FORMAT {
-            return Err(format!(
-                "format `{}` is not `{}`",
-                design::config::one_line(&d.format),
-                Self::FORMAT
-            ));
-        }
-        if d.names.is_empty() || d.names.len() != d.p_max_w.len() {
-            return Err("names and p_max_w must list the same DGs (at least one)".into());
-        }
-        Ok(d)
+        fmu_common::defaults_from_json(text)
     }
 
     pub fn to_json(&self) -> String {
@@ -85,16 +90,6 @@ impl ControllerDefaults {
     pub fn n(&self) -> usize {
         self.names.len()
     }
-}
-
-/// `resources/controller.json` of the folder the importer named, and that folder.
-pub(crate) fn read_defaults(
-    resource_dir: Option<&Path>,
-) -> Result<(PathBuf, ControllerDefaults), String> {
-    let dir = resource_dir.ok_or("no fmuResourceLocation given: resources/ is needed")?;
-    let d = ControllerDefaults::from_json(&fmu_common::read_resource(dir, DEFAULTS_FILE)?)
-        .map_err(|e| format!("resources/{DEFAULTS_FILE}: {e}"))?;
-    Ok((dir.to_path_buf(), d))
 }
 
 /// A dispatch table file: only a regular file of at most `fmu_common::MAX_RESOURCE_BYTES`

@@ -2,7 +2,7 @@
 //! variable table's rows keep their values), building the law from the parameters, the step,
 //! and the warnings a step reports.
 
-use crate::defaults::{read_defaults, read_table, TABLE_FILE};
+use crate::defaults::{read_table, TABLE_FILE};
 use crate::table::{check_fidelity, check_scheme};
 use crate::{ControllerDefaults, DEFAULTS_FILE};
 use controller::{
@@ -189,13 +189,13 @@ impl Fmi2Model for DgControllerFmu {
     const LOG_CATEGORIES: &'static [LogCategory] = &[];
 
     fn expected_guid(resource_dir: Option<&Path>) -> Result<Cow<'static, str>, String> {
-        let (_, d) = read_defaults(resource_dir)?;
+        let (_, d) = fmu_common::read_defaults::<ControllerDefaults>(resource_dir)?;
         Ok(Cow::Owned(crate::model_description(&d)?.guid))
     }
 
     fn instantiate(args: &InstantiateArgs<'_>, _log: &Logger) -> Result<Self, String> {
-        let (dir, defaults) = read_defaults(args.resource_dir)?;
-        let table = read_table(&dir, TABLE_FILE).map_err(|e| format!("resources/{e}"))?;
+        let (dir, defaults) = fmu_common::read_defaults::<ControllerDefaults>(args.resource_dir)?;
+        let table = read_table(dir, TABLE_FILE).map_err(|e| format!("resources/{e}"))?;
         if table.n() != defaults.n() {
             return Err(format!(
                 "resources/{TABLE_FILE} has {} DGs, resources/{DEFAULTS_FILE} {}",
@@ -205,7 +205,7 @@ impl Fmi2Model for DgControllerFmu {
         }
         let mut m = DgControllerFmu {
             vars: fmu_common::variable_infos(&crate::variables(&defaults)),
-            resource_dir: dir,
+            resource_dir: dir.to_path_buf(),
             flat: table.flat::<f64>(),
             table,
             params: Params {
