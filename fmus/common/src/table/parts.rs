@@ -1,7 +1,7 @@
 //! The parts `variable_table!` is made of (exported because its expansion names them with
-//! `$crate::`; not for direct use): the rows as `VarDef`s, the dispatch of the sections of
-//! copies, start values, the state blocks, and the compile-time filters by base type,
-//! causality and kind of section.
+//! `$crate::`; not for direct use): the rows as `VarDef`s, the get/set/store accessors (one
+//! dispatch for every operation, base type and kind of section), start values, the state
+//! blocks, and the compile-time filters by base type, causality and kind of section.
 
 #[doc(hidden)]
 #[macro_export]
@@ -137,66 +137,151 @@ macro_rules! __table_write {
     };
 }
 
-/// The dispatch of one section of copies for `get`, `set` (check, store, hook) or `store`
-/// (store only), after splitting the value reference (nothing for a plain section).
+/// The nine accessors `table_{get,set,store}_{real,integer,string}`, each one
+/// [`__table_dispatch!`](crate::__table_dispatch) over the rows `{ [section] { (row) … } … }`.
 #[doc(hidden)]
 #[macro_export]
-macro_rules! __table_get {
-    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, [], $($rows:tt)*) => {};
-    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, [$k:ident, $Cp:ty], $($rows:tt)*) => {
+macro_rules! __table_methods {
+    ($vr:ident, $sections:tt) => {
+        $crate::__table_method!(get Real table_get_real -> f64, $vr, $sections);
+        $crate::__table_method!(get Integer table_get_integer -> i32, $vr, $sections);
+        $crate::__table_method!(get String table_get_string -> &str, $vr, $sections);
+        $crate::__table_method!(set Real table_set_real(f64), $vr, $sections);
+        $crate::__table_method!(set Integer table_set_integer(i32), $vr, $sections);
+        $crate::__table_method!(set String table_set_string(&str), $vr, $sections);
+        $crate::__table_method!(store Real table_store_real(f64), $vr, $sections);
+        $crate::__table_method!(store Integer table_store_integer(i32), $vr, $sections);
+        $crate::__table_method!(store String table_store_string(&str), $vr, $sections);
+    };
+}
+
+/// One accessor: its signature, the dispatch, and what it returns when no row answers.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_method {
+    (get $W:ident $name:ident -> $R:ty, $vr:ident, $sections:tt) => {
+        #[doc = ::core::concat!("The value of a ", ::core::stringify!($W),
+            " variable, if the table has one at `vr`.")]
+        #[inline(always)]
+        pub(crate) fn $name(&self, vr: u32) -> ::core::option::Option<$R> {
+            $crate::__table_dispatch!(get $W, self, vr, [], $vr, $sections);
+            ::core::option::Option::None
+        }
+    };
+    (set $W:ident $name:ident($V:ty), $vr:ident, $sections:tt) => {
+        #[doc = ::core::concat!("Sets a settable ", ::core::stringify!($W),
+            " variable: the row's check, the store, the row's hook. `None`: no settable ",
+            ::core::stringify!($W), " at `vr`.")]
+        #[inline(always)]
+        pub(crate) fn $name(&mut self, vr: u32, value: $V)
+            -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
+            $crate::__table_dispatch!(set $W, self, vr, [value], $vr, $sections);
+            ::core::option::Option::None
+        }
+    };
+    (store $W:ident $name:ident($V:ty), $vr:ident, $sections:tt) => {
+        #[doc = ::core::concat!("Stores a settable ", ::core::stringify!($W),
+            " variable without check or hook; `false`: none at `vr`.")]
+        pub(crate) fn $name(&mut self, vr: u32, value: $V) -> bool {
+            $crate::__table_dispatch!(store $W, self, vr, [value], $vr, $sections);
+            false
+        }
+    };
+}
+
+/// The dispatch of `op` (`get`, `set`: check, store, hook; `store`: store only) for base type
+/// `W` on value reference `v`: one `match` over the rows of every plain section, then, for
+/// each section of copies, the value reference split into copy and offset and a `match` on the
+/// offset over that section's rows (the same dispatch, as a plain section). An arm returns.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_dispatch {
+    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, {
+        $(
+            $hdr:tt {
+                $( ($C:ident, $T:ident, $caus:ident, $place:tt, $conv:tt, $check:tt, $then:tt) )*
+            }
+        )*
+    }) => {
+        match $v {
+            $($(
+                $vr::$C if $crate::__table_same!($W, $T) && $crate::__table_allows!($op, $caus)
+                    && $crate::__table_is_flat!($hdr) => {
+                    $crate::__table_if_flat!($hdr, { $crate::__table_if_type!($W, $T, {
+                        $crate::__table_if_allows!($op, $caus, {
+                            $crate::__table_do!($op $T, $s, $place, $conv, $val, $check, $then);
+                        });
+                    }); });
+                }
+            )*)*
+            _ => {}
+        }
+        $(
+            $crate::__table_copies!($op $W, $s, $v, $val, $vr, $hdr {
+                $( ($C, $T, $caus, $place, $conv, $check, $then) )*
+            });
+        )*
+    };
+}
+
+/// A section of copies: split the value reference, dispatch on the offset (nothing for a
+/// plain section).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_copies {
+    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, [] $rows:tt) => {};
+    ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, [$k:ident, $Cp:ty] $rows:tt) => {
         if let ::core::option::Option::Some(($k, offset)) =
             <$Cp as $crate::table::Copies>::split($s, $v)
         {
-            $crate::__table_get!(@rows $op $W, $s, offset, $val, $vr, $($rows)*);
+            $crate::__table_dispatch!($op $W, $s, offset, $val, $vr, { [] $rows });
         }
     };
-    (@rows get $W:ident, $s:ident, $v:ident, [], $vr:ident,
-        $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, $check:tt, $then:tt) )*) => {
-        match $v {
-            $(
-                $vr::$C if $crate::__table_same!($W, $T) => {
-                    $crate::__table_if_type!($W, $T, {
-                        return ::core::option::Option::Some($crate::__table_read!($T, $s.$($place)*));
-                    });
-                }
-            )*
-            _ => {}
-        }
+}
+
+/// What an arm of `op` does with its row's place: `get` returns the value; `set` runs the
+/// check, stores, runs the hook and returns `Ok`; `store` stores and returns `true`.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_do {
+    (get $T:ident, $s:ident, { $($place:tt)* }, [$($conv:tt)*], [], $check:tt, $then:tt) => {
+        return ::core::option::Option::Some($crate::__table_read!($T, $s.$($place)* $($conv)*));
     };
-    (@rows set $W:ident, $s:ident, $v:ident, [$val:ident], $vr:ident,
-        $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, [$($check:ident)?], [$($then:ident)?]) )*) => {
-        match $v {
-            $(
-                $vr::$C if $crate::__table_same!($W, $T) && $crate::__table_settable!($caus) => {
-                    $crate::__table_if_type!($W, $T, { $crate::__table_if_settable!($caus, {
-                        $(
-                            if let ::core::result::Result::Err(e) = $s.$check($val) {
-                                return ::core::option::Option::Some(::core::result::Result::Err(e));
-                            }
-                        )?
-                        $crate::__table_write!($T, $s.$($place)*, $val);
-                        $( $s.$then(); )?
-                        return ::core::option::Option::Some(::core::result::Result::Ok(()));
-                    }); });
-                }
-            )*
-            _ => {}
-        }
+    (set $T:ident, $s:ident, { $($place:tt)* }, $conv:tt, [$val:ident], [$($check:ident)?],
+        [$($then:ident)?]) => {
+        $(
+            if let ::core::result::Result::Err(e) = $s.$check($val) {
+                return ::core::option::Option::Some(::core::result::Result::Err(e));
+            }
+        )?
+        $crate::__table_write!($T, $s.$($place)*, $val);
+        $( $s.$then(); )?
+        return ::core::option::Option::Some(::core::result::Result::Ok(()));
     };
-    (@rows store $W:ident, $s:ident, $v:ident, [$val:ident], $vr:ident,
-        $( ($C:ident, $T:ident, $caus:ident, { $($place:tt)* }, $check:tt, $then:tt) )*) => {
-        match $v {
-            $(
-                $vr::$C if $crate::__table_same!($W, $T) && $crate::__table_settable!($caus) => {
-                    $crate::__table_if_type!($W, $T, { $crate::__table_if_settable!($caus, {
-                        $crate::__table_write!($T, $s.$($place)*, $val);
-                        return true;
-                    }); });
-                }
-            )*
-            _ => {}
-        }
+    (store $T:ident, $s:ident, { $($place:tt)* }, $conv:tt, [$val:ident], $check:tt, $then:tt) => {
+        $crate::__table_write!($T, $s.$($place)*, $val);
+        return true;
     };
+}
+
+/// `true` if `op` applies to a row of this causality (`set` and `store`: a settable one).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_allows {
+    (get, $caus:ident) => {
+        true
+    };
+    ($op:ident, $caus:ident) => {
+        $crate::__table_settable!($caus)
+    };
+}
+
+/// `code` if `op` applies to a row of this causality (see `__table_allows`).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_if_allows {
+    (get, $caus:ident, { $($code:tt)* }) => { $($code)* };
+    ($op:ident, $caus:ident, $code:tt) => { $crate::__table_if_settable!($caus, $code); };
 }
 
 /// `true` if the two base types are the same (a guard: the arm's value reference is of the
