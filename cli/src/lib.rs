@@ -13,9 +13,6 @@ pub mod replay;
 pub mod simulate;
 pub mod sweep;
 
-/// The FMU writers of `cascade-package`, under the path `simulate` and `cosim` use.
-pub use cascade_package::fmu;
-
 /// Writes one line to standard output; a closed pipe (`cascade-fmu … | head`) ends the
 /// program quietly with status 0 instead of a panic.
 pub fn say_line(line: &str) {

@@ -45,10 +45,10 @@ pub fn write_run(
 ) -> Result<Vec<String>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let csv = dir.join("results.csv");
-    crate::fmu::write_atomically(&csv, r.trace.to_csv().as_bytes())?;
+    cascade_package::fmu::write_atomically(&csv, r.trace.to_csv().as_bytes())?;
     let summary = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&r.summary).map_err(|e| e.to_string())? + "\n";
-    crate::fmu::write_atomically(&summary, text.as_bytes())?;
+    cascade_package::fmu::write_atomically(&summary, text.as_bytes())?;
     let names: Vec<String> = plant.cfg.dg.iter().map(|d| d.name.clone()).collect();
     let label = format!("{} scheme, {} network", scheme.name(), fid.name());
     let mut files = vec![csv.display().to_string(), summary.display().to_string()];
@@ -156,7 +156,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
     let sc = Scenario::from_toml_str(PAPER_CASE1).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let fmus = out.join("fmus");
-    let built = crate::fmu::build_all(&cfg, &fmus)?;
+    let built = cascade_package::fmu::build_all(&cfg, &fmus)?;
     say!(
         "FMUs: {}",
         built
