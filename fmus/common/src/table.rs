@@ -280,64 +280,51 @@ macro_rules! variable_table {
 #[macro_export]
 macro_rules! table_accessors {
     () => {
-        fn get_real(
-            &mut self,
-            vr: u32,
-            _log: &$crate::table::__private::Logger,
-        ) -> ::core::result::Result<f64, ::std::string::String> {
-            self.table_get_real(vr)
-                .ok_or_else(|| ::std::format!("no Real variable with value reference {vr}"))
-        }
+        $crate::__table_accessors!(Real get_real set_real: table_get_real table_set_real,
+            f64 => f64, |x| x);
+        $crate::__table_accessors!(Integer get_integer set_integer:
+            table_get_integer table_set_integer, i32 => i32, |x| x);
+        $crate::__table_accessors!(String get_string set_string:
+            table_get_string table_set_string, &str => ::std::borrow::Cow<'_, str>,
+            ::std::borrow::Cow::Borrowed);
+    };
+}
 
-        fn set_real(
+/// The `Fmi2Model` getter and setter of one base type over the table's (see
+/// [`table_accessors!`](crate::table_accessors)): `wrap` turns the table's value into the
+/// trait's.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_accessors {
+    ($W:ident $get:ident $set:ident: $tget:ident $tset:ident, $V:ty => $R:ty, $wrap:expr) => {
+        fn $get(
             &mut self,
             vr: u32,
-            value: f64,
             _log: &$crate::table::__private::Logger,
-        ) -> ::core::result::Result<(), ::std::string::String> {
-            self.table_set_real(vr, value).unwrap_or_else(|| {
-                ::core::result::Result::Err(::std::format!("Real variable {vr} cannot be set"))
+        ) -> ::core::result::Result<$R, ::std::string::String> {
+            self.$tget(vr).map($wrap).ok_or_else(|| {
+                ::std::format!(
+                    ::core::concat!(
+                        "no ",
+                        ::core::stringify!($W),
+                        " variable with value reference {}"
+                    ),
+                    vr
+                )
             })
         }
 
-        fn get_integer(
+        fn $set(
             &mut self,
             vr: u32,
-            _log: &$crate::table::__private::Logger,
-        ) -> ::core::result::Result<i32, ::std::string::String> {
-            self.table_get_integer(vr)
-                .ok_or_else(|| ::std::format!("no Integer variable with value reference {vr}"))
-        }
-
-        fn set_integer(
-            &mut self,
-            vr: u32,
-            value: i32,
+            value: $V,
             _log: &$crate::table::__private::Logger,
         ) -> ::core::result::Result<(), ::std::string::String> {
-            self.table_set_integer(vr, value).unwrap_or_else(|| {
-                ::core::result::Result::Err(::std::format!("Integer variable {vr} cannot be set"))
-            })
-        }
-
-        fn get_string(
-            &mut self,
-            vr: u32,
-            _log: &$crate::table::__private::Logger,
-        ) -> ::core::result::Result<::std::borrow::Cow<'_, str>, ::std::string::String> {
-            self.table_get_string(vr)
-                .map(::std::borrow::Cow::Borrowed)
-                .ok_or_else(|| ::std::format!("no String variable with value reference {vr}"))
-        }
-
-        fn set_string(
-            &mut self,
-            vr: u32,
-            value: &str,
-            _log: &$crate::table::__private::Logger,
-        ) -> ::core::result::Result<(), ::std::string::String> {
-            self.table_set_string(vr, value).unwrap_or_else(|| {
-                ::core::result::Result::Err(::std::format!("String variable {vr} cannot be set"))
+            self.$tset(vr, value).unwrap_or_else(|| {
+                ::core::result::Result::Err(::std::format!(
+                    ::core::concat!(::core::stringify!($W), " variable {} cannot be set"),
+                    vr
+                ))
             })
         }
     };
