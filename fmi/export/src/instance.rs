@@ -237,21 +237,28 @@ impl<M: Fmi2Model> Instance<M> {
         for &vr in vrs {
             // Aliases: the value may be set if any alias may be set.
             match self.index.settable(ty, vr, state) {
+                Some(true) => {}
                 None => return Err(unknown_vr(ty, vr)),
-                Some(true) => continue,
-                Some(false) => {}
-            }
-            let v = &self.index.lookup(ty, vr)[0];
-            if let Err(reason) = may_set(v, state) {
-                return Err(format!(
-                    "{} (causality=\"{}\", variability=\"{}\") cannot be set in state {state}: {reason}",
-                    self.describe(ty, vr),
-                    v.causality.as_str(),
-                    v.variability.as_str()
-                ));
+                Some(false) => self.refuse_set(ty, vr, state)?,
             }
         }
         Ok(())
+    }
+
+    /// Why a known variable may not be set in `state` (out of line: the loop above stays
+    /// small).
+    #[cold]
+    #[inline(never)]
+    fn refuse_set(&self, ty: BaseType, vr: u32, state: State) -> Result<(), String> {
+        let v = &self.index.lookup(ty, vr)[0];
+        may_set(v, state).map_err(|reason| {
+            format!(
+                "{} (causality=\"{}\", variability=\"{}\") cannot be set in state {state}: {reason}",
+                self.describe(ty, vr),
+                v.causality.as_str(),
+                v.variability.as_str()
+            )
+        })
     }
 
     // ----- lifecycle ---------------------------------------------------------------------------
