@@ -192,192 +192,16 @@ macro_rules! variable_table {
 
         #[allow(dead_code, unused_variables, unused_mut, clippy::needless_return)]
         impl $Model {
-            /// The value of a Real variable, if the table has one at `vr`.
-            #[inline(always)]
-            pub(crate) fn table_get_real(&self, vr: u32) -> ::core::option::Option<f64> {
-                match vr {
-                    $($(
-                        $vr::$C if $crate::__table_same!(Real, $T) && $crate::__table_is_flat!($hdr) => {
-                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Real, $T, {
-                                return ::core::option::Option::Some($crate::__table_read!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)?));
-                            }); });
-                        }
-                    )*)*
-                    _ => {}
-                }
-                $($crate::__table_get!(get Real, self, vr, [], $vr, $hdr,
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
-                ::core::option::Option::None
-            }
-
-            /// The value of an Integer variable, if the table has one at `vr`.
-            #[inline(always)]
-            pub(crate) fn table_get_integer(&self, vr: u32) -> ::core::option::Option<i32> {
-                match vr {
-                    $($(
-                        $vr::$C if $crate::__table_same!(Integer, $T) && $crate::__table_is_flat!($hdr) => {
-                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Integer, $T, {
-                                return ::core::option::Option::Some($crate::__table_read!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)?));
-                            }); });
-                        }
-                    )*)*
-                    _ => {}
-                }
-                $($crate::__table_get!(get Integer, self, vr, [], $vr, $hdr,
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
-                ::core::option::Option::None
-            }
-
-            /// The value of a String variable, if the table has one at `vr`.
-            #[inline(always)]
-            pub(crate) fn table_get_string(&self, vr: u32) -> ::core::option::Option<&str> {
-                match vr {
-                    $($(
-                        $vr::$C if $crate::__table_same!(String, $T) && $crate::__table_is_flat!($hdr) => {
-                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(String, $T, {
-                                return ::core::option::Option::Some($crate::__table_read!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)?));
-                            }); });
-                        }
-                    )*)*
-                    _ => {}
-                }
-                $($crate::__table_get!(get String, self, vr, [], $vr, $hdr,
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? $(as $conv)? }, [$($check)?], [$($then)?]) )*);)*
-                ::core::option::Option::None
-            }
-
-            /// Sets a settable Real variable: the row's check, the store, the row's hook.
-            /// `None`: no settable Real at `vr`.
-            #[inline(always)]
-            pub(crate) fn table_set_real(&mut self, vr: u32, value: f64)
-                -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
-                match vr {
-                    $($(
-                        $vr::$C if $crate::__table_same!(Real, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
-                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Real, $T, { $crate::__table_if_settable!($caus, {
-                                $(
-                                    if let ::core::result::Result::Err(e) = self.$check(value) {
-                                        return ::core::option::Option::Some(::core::result::Result::Err(e));
-                                    }
-                                )?
-                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
-                                $( self.$then(); )?
-                                return ::core::option::Option::Some(::core::result::Result::Ok(()));
-                            }); }); });
-                        }
-                    )*)*
-                    _ => {}
-                }
-                $($crate::__table_get!(set Real, self, vr, [value], $vr, $hdr,
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                ::core::option::Option::None
-            }
-
-            /// Sets a settable Integer variable (see `table_set_real`).
-            #[inline(always)]
-            pub(crate) fn table_set_integer(&mut self, vr: u32, value: i32)
-                -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
-                match vr {
-                    $($(
-                        $vr::$C if $crate::__table_same!(Integer, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
-                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Integer, $T, { $crate::__table_if_settable!($caus, {
-                                $(
-                                    if let ::core::result::Result::Err(e) = self.$check(value) {
-                                        return ::core::option::Option::Some(::core::result::Result::Err(e));
-                                    }
-                                )?
-                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
-                                $( self.$then(); )?
-                                return ::core::option::Option::Some(::core::result::Result::Ok(()));
-                            }); }); });
-                        }
-                    )*)*
-                    _ => {}
-                }
-                $($crate::__table_get!(set Integer, self, vr, [value], $vr, $hdr,
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                ::core::option::Option::None
-            }
-
-            /// Sets a settable String variable (see `table_set_real`).
-            #[inline(always)]
-            pub(crate) fn table_set_string(&mut self, vr: u32, value: &str)
-                -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
-                match vr {
-                    $($(
-                        $vr::$C if $crate::__table_same!(String, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
-                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(String, $T, { $crate::__table_if_settable!($caus, {
-                                $(
-                                    if let ::core::result::Result::Err(e) = self.$check(value) {
-                                        return ::core::option::Option::Some(::core::result::Result::Err(e));
-                                    }
-                                )?
-                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
-                                $( self.$then(); )?
-                                return ::core::option::Option::Some(::core::result::Result::Ok(()));
-                            }); }); });
-                        }
-                    )*)*
-                    _ => {}
-                }
-                $($crate::__table_get!(set String, self, vr, [value], $vr, $hdr,
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                ::core::option::Option::None
-            }
-
-            /// Stores a settable Real variable without check or hook; `false`: none at `vr`.
-            pub(crate) fn table_store_real(&mut self, vr: u32, value: f64) -> bool {
-                match vr {
-                    $($(
-                        $vr::$C if $crate::__table_same!(Real, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
-                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Real, $T, { $crate::__table_if_settable!($caus, {
-                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
-                                return true;
-                            }); }); });
-                        }
-                    )*)*
-                    _ => {}
-                }
-                $($crate::__table_get!(store Real, self, vr, [value], $vr, $hdr,
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                false
-            }
-
-            /// Stores a settable Integer variable without check or hook.
-            pub(crate) fn table_store_integer(&mut self, vr: u32, value: i32) -> bool {
-                match vr {
-                    $($(
-                        $vr::$C if $crate::__table_same!(Integer, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
-                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(Integer, $T, { $crate::__table_if_settable!($caus, {
-                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
-                                return true;
-                            }); }); });
-                        }
-                    )*)*
-                    _ => {}
-                }
-                $($crate::__table_get!(store Integer, self, vr, [value], $vr, $hdr,
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                false
-            }
-
-            /// Stores a settable String variable without check or hook.
-            pub(crate) fn table_store_string(&mut self, vr: u32, value: &str) -> bool {
-                match vr {
-                    $($(
-                        $vr::$C if $crate::__table_same!(String, $T) && $crate::__table_settable!($caus) && $crate::__table_is_flat!($hdr) => {
-                            $crate::__table_if_flat!($hdr, { $crate::__table_if_type!(String, $T, { $crate::__table_if_settable!($caus, {
-                                $crate::__table_write!($T, self.$root $(. $seg)* $([$idx] $(. $tail)*)?, value);
-                                return true;
-                            }); }); });
-                        }
-                    )*)*
-                    _ => {}
-                }
-                $($crate::__table_get!(store String, self, vr, [value], $vr, $hdr,
-                    $( ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$($check)?], [$($then)?]) )*);)*
-                false
-            }
+            $crate::__table_methods!($vr, {
+                $(
+                    $hdr {
+                        $(
+                            ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$(as $conv)?],
+                                [$($check)?], [$($then)?])
+                        )*
+                    }
+                )*
+            });
 
             /// Stores every settable row's start value (without checks or hooks).
             pub(crate) fn table_apply_starts(&mut self, $d: &$Defaults) {
@@ -456,64 +280,51 @@ macro_rules! variable_table {
 #[macro_export]
 macro_rules! table_accessors {
     () => {
-        fn get_real(
-            &mut self,
-            vr: u32,
-            _log: &$crate::table::__private::Logger,
-        ) -> ::core::result::Result<f64, ::std::string::String> {
-            self.table_get_real(vr)
-                .ok_or_else(|| ::std::format!("no Real variable with value reference {vr}"))
-        }
+        $crate::__table_accessors!(Real get_real set_real: table_get_real table_set_real,
+            f64 => f64, |x| x);
+        $crate::__table_accessors!(Integer get_integer set_integer:
+            table_get_integer table_set_integer, i32 => i32, |x| x);
+        $crate::__table_accessors!(String get_string set_string:
+            table_get_string table_set_string, &str => ::std::borrow::Cow<'_, str>,
+            ::std::borrow::Cow::Borrowed);
+    };
+}
 
-        fn set_real(
+/// The `Fmi2Model` getter and setter of one base type over the table's (see
+/// [`table_accessors!`](crate::table_accessors)): `wrap` turns the table's value into the
+/// trait's.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_accessors {
+    ($W:ident $get:ident $set:ident: $tget:ident $tset:ident, $V:ty => $R:ty, $wrap:expr) => {
+        fn $get(
             &mut self,
             vr: u32,
-            value: f64,
             _log: &$crate::table::__private::Logger,
-        ) -> ::core::result::Result<(), ::std::string::String> {
-            self.table_set_real(vr, value).unwrap_or_else(|| {
-                ::core::result::Result::Err(::std::format!("Real variable {vr} cannot be set"))
+        ) -> ::core::result::Result<$R, ::std::string::String> {
+            self.$tget(vr).map($wrap).ok_or_else(|| {
+                ::std::format!(
+                    ::core::concat!(
+                        "no ",
+                        ::core::stringify!($W),
+                        " variable with value reference {}"
+                    ),
+                    vr
+                )
             })
         }
 
-        fn get_integer(
+        fn $set(
             &mut self,
             vr: u32,
-            _log: &$crate::table::__private::Logger,
-        ) -> ::core::result::Result<i32, ::std::string::String> {
-            self.table_get_integer(vr)
-                .ok_or_else(|| ::std::format!("no Integer variable with value reference {vr}"))
-        }
-
-        fn set_integer(
-            &mut self,
-            vr: u32,
-            value: i32,
+            value: $V,
             _log: &$crate::table::__private::Logger,
         ) -> ::core::result::Result<(), ::std::string::String> {
-            self.table_set_integer(vr, value).unwrap_or_else(|| {
-                ::core::result::Result::Err(::std::format!("Integer variable {vr} cannot be set"))
-            })
-        }
-
-        fn get_string(
-            &mut self,
-            vr: u32,
-            _log: &$crate::table::__private::Logger,
-        ) -> ::core::result::Result<::std::borrow::Cow<'_, str>, ::std::string::String> {
-            self.table_get_string(vr)
-                .map(::std::borrow::Cow::Borrowed)
-                .ok_or_else(|| ::std::format!("no String variable with value reference {vr}"))
-        }
-
-        fn set_string(
-            &mut self,
-            vr: u32,
-            value: &str,
-            _log: &$crate::table::__private::Logger,
-        ) -> ::core::result::Result<(), ::std::string::String> {
-            self.table_set_string(vr, value).unwrap_or_else(|| {
-                ::core::result::Result::Err(::std::format!("String variable {vr} cannot be set"))
+            self.$tset(vr, value).unwrap_or_else(|| {
+                ::core::result::Result::Err(::std::format!(
+                    ::core::concat!(::core::stringify!($W), " variable {} cannot be set"),
+                    vr
+                ))
             })
         }
     };
