@@ -147,8 +147,12 @@ impl<R: Real> InnerLoop<R> {
         }
         let d = gains.w_r_rad_s * dt_s; // 2·(w_r·dt/2)
         let two_kr = gains.kr_v_a_per_vs + gains.kr_v_a_per_vs;
-        if !(d.is_finite() && two_kr.is_finite()) {
+        // Finite gains whose products overflow (f32): named as the gain that does.
+        if !d.is_finite() {
             return Err(InnerError("w_r_rad_s"));
+        }
+        if !two_kr.is_finite() {
+            return Err(InnerError("kr_v_a_per_vs"));
         }
         Ok(InnerLoop {
             gains,
@@ -310,6 +314,13 @@ mod tests {
         g.u_max_v = f64::NAN;
         assert_eq!(InnerLoop::new(g, 1e-4), Err(InnerError("u_max_v")));
         assert_eq!(InnerLoop::new(gains(), 0.0), Err(InnerError("dt_s")));
+        // Finite but overflowing in f32: 2·kr, and w_r·dt.
+        let mut g = gains().convert::<f32>();
+        g.kr_v_a_per_vs = 3e38;
+        assert_eq!(InnerLoop::new(g, 1e-4), Err(InnerError("kr_v_a_per_vs")));
+        let mut g = gains().convert::<f32>();
+        g.w_r_rad_s = 3e38;
+        assert_eq!(InnerLoop::new(g, 10.0), Err(InnerError("w_r_rad_s")));
     }
 
     #[test]

@@ -591,7 +591,9 @@ impl<R: Real> DgLaw<R> {
         let f = self.raw_frequency(st, gain, None);
         let omega = R::TWO_PI * f.clamp_to(p.f_min_hz, p.f_max_hz);
         let m = fe.measure(v, i, omega, self.dt_s);
-        self.step(curves, st, &m)
+        // `step_impl` (always inlined), not `step`: a firmware that runs both paths would
+        // otherwise share one out-of-line `step`, and its law-only step would pay a call.
+        self.step_impl(curves, st, &m, None)
     }
 
     /// The outputs that belong to a state (they depend on the state only: no feed-through).
