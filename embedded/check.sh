@@ -155,23 +155,31 @@ cp "$elf" "$run/cascade-firmware.elf"
 elf="$run/cascade-firmware.elf"
 arm-none-eabi-size "$elf" >>"$report"
 
+# Two runs of the same image: the plugin counts one function's calls per run, the law's
+# (cascade_ctrl_step_measured) and then the DG unit's (cascade_unit_step_measured: front end,
+# law, line drop, double loop). Both runs write both output files; the second run's are used.
 step "run under qemu-system-arm -M mps2-an386 (semihosting), counting instructions per step"
-begin=$(sym_addr "$elf" cascade_ctrl_step_measured) || fail "no cascade_ctrl_step_measured"
-end=$(ret_addr "$elf" cascade_ctrl_step_measured) || fail "not exactly one call of the step"
-rm -f "$run/target-out.bin" "$run/counts.txt"
-set +e
-qemu_run "$run" "$elf" \
-  -plugin "$emb_target/plugin/libinsn_count.so,begin=$begin,end=$end,out=$run/counts.txt" \
-  >"$run/qemu.log" 2>&1
-rc=$?
-set -e
-cat "$run/qemu.log" >>"$report"
-[ $rc = 0 ] || { cat "$run/qemu.log" >&2; fail "firmware exit status $rc under qemu"; }
-cp "$run/target-out.bin" "$vec/target-out.bin"
+for part in law unit; do
+  fn=cascade_ctrl_step_measured counts=counts.txt
+  [ $part = unit ] && fn=cascade_unit_step_measured counts=emt-counts.txt
+  begin=$(sym_addr "$elf" $fn) || fail "no $fn"
+  end=$(ret_addr "$elf" $fn) || fail "not exactly one call of $fn"
+  rm -f "$run/target-out.bin" "$run/target-emt-out.bin" "$run/$counts"
+  set +e
+  qemu_run "$run" "$elf" \
+    -plugin "$emb_target/plugin/libinsn_count.so,begin=$begin,end=$end,out=$run/$counts" \
+    >"$run/qemu-$part.log" 2>&1
+  rc=$?
+  set -e
+  cat "$run/qemu-$part.log" >>"$report"
+  [ $rc = 0 ] || { cat "$run/qemu-$part.log" >&2; fail "firmware exit status $rc under qemu"; }
+done
+cp "$run/target-out.bin" "$run/target-emt-out.bin" "$vec/"
 
 step "compare with x86_64 f32 (bit for bit) and the f64 law"
 set +e
-summary=$("$host" compare "$vec" --counts "$run/counts.txt" --elf "$elf" 2>>"$report")
+summary=$("$host" compare "$vec" --counts "$run/counts.txt" --emt-counts "$run/emt-counts.txt" \
+  --elf "$elf" 2>>"$report")
 rc=$?
 set -e
 [ -n "$summary" ] || fail "comparison failed (see $report)"
@@ -292,9 +300,10 @@ selftest() { # NAME SED-SCRIPT: a renamed copy of the firmware with an edit; pri
   ! cmp -s "$emb_here/firmware/src/main.rs" "$d/src/main.rs" || return 1
   echo "$d"
 }
-# No core step and no initial_state (which evaluates the tables): the harness alone must link
-# strictly, i.e. the guard does not simply fail everything.
-no_init='s|law\.initial_state(&curves, 0\.0)|DgState::default()|'
+# No core step and no initial_state (which evaluates the tables), in neither part (the law's
+# and the DG unit's): the harness alone must link strictly, i.e. the guard does not simply
+# fail everything.
+no_init='s|law\.initial_state(&\{0,1\}curves, 0\.0)|DgState::default()|; s|^    let o = law\.step_instantaneous(curves, &mut u\.st, &mut u\.fe, s\.v_o_v, s\.i_o_a);$|    let o = law.output(\&u.st);|'
 d=$(selftest clean "$no_init; s|^    law\.step(curves, st, m)$|    let _ = (curves, m);\n    law.output(st)|") ||
   fail "self-test clean: edit did not apply"
 set +e

@@ -1,17 +1,27 @@
-//! Test image for the Cortex-M4F (qemu `-M mps2-an386`): runs the controller core's law in
-//! `f32` over a fixed measurement vector generated on the host (the paper's Case 1 as the
-//! DgController FMU sees it), writes every output's raw bits to a host file through
-//! semihosting and exits with a status code:
+//! Test image for the Cortex-M4F (qemu `-M mps2-an386`): runs the controller core in `f32` over
+//! two fixed vectors generated on the host and writes every output's raw bits to host files
+//! through semihosting:
 //!
-//! * 0 — ran the whole vector, every output finite;
+//! 1. the law alone (`DgLaw::step`) over the paper's Case 1 measurements as the DgController
+//!    FMU sees them (`meas.bin` → `target-out.bin`);
+//! 2. what a DG's firmware runs at every sample: the law fed through its front end
+//!    (`DgLaw::step_instantaneous`), then the line-drop compensation and the double loop
+//!    (`DgUnit::emt`), over the samples `(v_o, i_f, i_o)` of a closed loop with Table 1's LC
+//!    filters (`emt.bin` → `target-emt-out.bin`: the law's outputs and the bridge command).
+//!
+//! Exit status:
+//!
+//! * 0 — ran both vectors, every output finite;
 //! * 2 — the tables were refused by `Curves::new`; 3 — a law was refused by `DgLaw::new`;
 //! * 4 — a generated float literal did not reproduce its bit pattern;
-//! * 5 — the output file could not be opened or written; 6 — a non-finite output;
-//! * 7 — the measurement blob does not hold `N_STEPS × N_DG` records;
+//! * 5 — an output file could not be opened or written; 6 — a non-finite output;
+//! * 7 — a vector blob does not hold `N_STEPS × N_DG` records;
+//! * 8 — the double loop's gains were refused by `InnerLoop::new`;
 //! * 99 — a fault (see `rt`).
 //!
-//! The step is `cascade_ctrl_step_measured`: not inlined and called from one place, so that
-//! the instruction-counting qemu plugin can count from its entry to its return.
+//! The steps are `cascade_ctrl_step_measured` (the law) and `cascade_unit_step_measured` (law +
+//! double loop): not inlined and each called from one place, so that the instruction-counting
+//! qemu plugin can count from entry to return.
 //!
 //! Any reachable panic is a link error: the panic handler calls a symbol that is defined
 //! nowhere (see `panic`). The feature `allow-panics` (diagnostics only) swaps in a handler that
@@ -21,14 +31,18 @@
 #![no_std]
 #![no_main]
 
-use controller::{Curves, DgLaw, DgState, Measurement, Output};
+use controller::{
+    Curves, DgLaw, DgState, DgUnit, FrontEndState, InnerLoop, InnerSamples, InnerState,
+    Measurement, Output,
+};
 
 mod params;
 mod rt;
 mod sh;
 
 /// The generated test vector: `N_STEPS`, `N_DG`, `K`, `I_A`, `G_W`, `G_SUM_W`,
-/// `DT_S`, `PARAMS` and the bit patterns of every float literal (`*_BITS`).
+/// `DT_S`, `PARAMS`, `INNER_GAINS`, `LINE_DROP` and the bit patterns of every float literal
+/// (`*_BITS`).
 #[allow(clippy::all)]
 mod vector {
     include!(concat!(env!("CASCADE_VECTOR_DIR"), "/vector.rs"));
@@ -37,6 +51,9 @@ use vector::*;
 
 /// Measurements `(I, P, Q)` as little-endian f32, step-major, `N_DG` records per step.
 static MEAS: &[u8] = include_bytes!(concat!(env!("CASCADE_VECTOR_DIR"), "/meas.bin"));
+
+/// Samples `(v_o, i_f, i_o)` as little-endian f32, step-major, `N_DG` records per step.
+static EMT: &[u8] = include_bytes!(concat!(env!("CASCADE_VECTOR_DIR"), "/emt.bin"));
 
 /// The control step under test: exactly what the DgController FMU runs, in f32.
 #[inline(never)]
@@ -48,6 +65,32 @@ pub fn cascade_ctrl_step_measured(
     m: &Measurement<f32>,
 ) -> Output<f32> {
     law.step(curves, st, m)
+}
+
+/// One DG's EMT path: its law's state, front end, unit (line drop, double loop) and the double
+/// loop's state.
+#[derive(Clone, Copy)]
+pub struct Unit {
+    st: DgState<f32>,
+    fe: FrontEndState<f32>,
+    unit: DgUnit<f32>,
+    inner: InnerState<f32>,
+}
+
+/// The DG unit's step under test: what a DG's firmware runs at every sample, in f32 — the law
+/// through its front end, then the line-drop compensation and the double loop. Returns the
+/// law's outputs and the bridge voltage command to apply over the present sample.
+#[inline(never)]
+#[no_mangle]
+pub fn cascade_unit_step_measured(
+    law: &DgLaw<f32>,
+    curves: &Curves<f32>,
+    u: &mut Unit,
+    s: &InnerSamples<f32>,
+) -> (Output<f32>, f32) {
+    let o = law.step_instantaneous(curves, &mut u.st, &mut u.fe, s.v_o_v, s.i_o_a);
+    let c = u.unit.emt(&mut u.inner, &u.fe, &o, s);
+    (o, c.v_v)
 }
 
 fn le_f32(b: [u8; 4]) -> f32 {
@@ -70,6 +113,34 @@ fn decode(rec: &[u8]) -> Measurement<f32> {
     }
 }
 
+/// The samples in a 12-byte record.
+fn decode_samples(rec: &[u8]) -> InnerSamples<f32> {
+    let m = decode(rec);
+    InnerSamples {
+        v_o_v: m.i_rms_a,
+        i_f_a: m.p_w,
+        i_o_a: m.q_var,
+    }
+}
+
+/// The 12 words of the law's outputs.
+fn words(o: &Output<f32>) -> [u32; 12] {
+    [
+        o.f_hz.to_bits(),
+        o.omega_rad_s.to_bits(),
+        o.theta_turns.to_bits(),
+        o.theta_rad.to_bits(),
+        o.v_ref_rms_v.to_bits(),
+        o.v_ref_v.to_bits(),
+        o.sin_theta.to_bits(),
+        o.cos_theta.to_bits(),
+        o.phi.to_bits(),
+        o.p_f_w.to_bits(),
+        o.q_f_w.to_bits(),
+        o.flags.0,
+    ]
+}
+
 fn literals_exact() -> bool {
     let same = |v: &[f32], b: &[u32]| {
         v.len() == b.len() && v.iter().zip(b).all(|(x, y)| x.to_bits() == *y)
@@ -78,11 +149,17 @@ fn literals_exact() -> bool {
     let p_ok = p
         .zip(PARAMS_BITS.iter().flatten())
         .all(|(x, y)| x.to_bits() == *y);
+    let l = LINE_DROP.iter().flat_map(params::line_floats);
+    let l_ok = l
+        .zip(LINE_DROP_BITS.iter().flatten())
+        .all(|(x, y)| x.to_bits() == *y);
     same(&I_A, &I_A_BITS)
         && same(&G_W, &G_W_BITS)
         && same(&G_SUM_W, &G_SUM_W_BITS)
+        && same(&params::gain_floats(&INNER_GAINS), &INNER_GAINS_BITS)
         && DT_S.to_bits() == DT_S_BITS
         && p_ok
+        && l_ok
 }
 
 struct Fnv(u32);
@@ -131,20 +208,7 @@ fn run() -> u32 {
         };
         let m = decode(rec);
         let o = cascade_ctrl_step_measured(law, &curves, st, &m);
-        let words = [
-            o.f_hz.to_bits(),
-            o.omega_rad_s.to_bits(),
-            o.theta_turns.to_bits(),
-            o.theta_rad.to_bits(),
-            o.v_ref_rms_v.to_bits(),
-            o.v_ref_v.to_bits(),
-            o.sin_theta.to_bits(),
-            o.cos_theta.to_bits(),
-            o.phi.to_bits(),
-            o.p_f_w.to_bits(),
-            o.q_f_w.to_bits(),
-            o.flags.0,
-        ];
+        let words = words(&o);
         finite &= words[..11].iter().all(|&w| f32::from_bits(w).is_finite());
         for w in words {
             fnv.word(w);
@@ -158,18 +222,89 @@ fn run() -> u32 {
     if records as usize != N_STEPS * N_DG {
         return 7;
     }
-    sh::write_str("cascade-firmware: ");
-    sh::write_dec(records / N_DG as u32);
-    sh::write_str(" steps x ");
-    sh::write_dec(N_DG as u32);
-    sh::write_str(" DGs, output fnv1a ");
-    sh::write_hex(fnv.0);
-    sh::write_str("\n");
+    report("law", records, fnv.0);
+    match run_emt(&curves, &ctl) {
+        0 if finite => 0,
+        0 => 6,
+        e => e,
+    }
+}
+
+/// The second vector: the DG unit (law through the front end, line drop, double loop) per
+/// sample; the laws of `ctl` (fresh states).
+fn run_emt(curves: &Curves<f32>, ctl: &[(Option<DgLaw<f32>>, DgState<f32>); N_DG]) -> u32 {
+    let inner = match InnerLoop::new(INNER_GAINS, DT_S) {
+        Ok(l) => l,
+        Err(_) => return 8,
+    };
+    let mut units = [(
+        None,
+        Unit {
+            st: DgState::default(),
+            fe: FrontEndState::default(),
+            unit: DgUnit::plain(),
+            inner: InnerState::default(),
+        },
+    ); N_DG];
+    for ((u, (law, _)), line) in units.iter_mut().zip(ctl.iter()).zip(LINE_DROP.iter()) {
+        let law = match law {
+            Some(l) => *l,
+            None => return 3,
+        };
+        u.0 = Some(law);
+        u.1.st = law.initial_state(curves, 0.0);
+        u.1.unit = DgUnit {
+            line_drop: *line,
+            inner: Some(inner),
+        };
+    }
+    let mut out = match sh::WordFile::create(b"target-emt-out.bin\0") {
+        Some(f) => f,
+        None => return 5,
+    };
+    let mut fnv = Fnv(0x811c_9dc5);
+    let mut records = 0u32;
+    let mut finite = true;
+    for (j, rec) in EMT.chunks_exact(12).enumerate() {
+        let (law, u) = &mut units[j % N_DG];
+        let law = match law {
+            Some(l) => &*l,
+            None => return 3,
+        };
+        let s = decode_samples(rec);
+        let (o, cmd) = cascade_unit_step_measured(law, curves, u, &s);
+        let words = words(&o);
+        finite &= words[..11].iter().all(|&w| f32::from_bits(w).is_finite()) && cmd.is_finite();
+        for w in words.into_iter().chain([cmd.to_bits()]) {
+            fnv.word(w);
+            out.push(w);
+        }
+        records += 1;
+    }
+    if !out.close() {
+        return 5;
+    }
+    if records as usize != N_STEPS * N_DG {
+        return 7;
+    }
+    report("law + double loop", records, fnv.0);
     if finite {
         0
     } else {
         6
     }
+}
+
+fn report(what: &str, records: u32, fnv: u32) {
+    sh::write_str("cascade-firmware: ");
+    sh::write_str(what);
+    sh::write_str(": ");
+    sh::write_dec(records / N_DG as u32);
+    sh::write_str(" steps x ");
+    sh::write_dec(N_DG as u32);
+    sh::write_str(" DGs, output fnv1a ");
+    sh::write_hex(fnv);
+    sh::write_str("\n");
 }
 
 #[cfg(not(feature = "allow-panics"))]

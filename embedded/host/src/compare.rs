@@ -1,19 +1,84 @@
-//! `compare`: the target's outputs against the stored x86_64 f32 run (bit for bit) and against
-//! the f64 law (max |f32 − f64| per output), with the instructions per step; prints the
-//! summary line.
+//! `compare`: the target's outputs against the stored x86_64 f32 runs (bit for bit) and against
+//! the f64 runs (max |f32 − f64| per output), with the instructions per step; prints the
+//! summary line. Two parts: the law alone over the Case 1 measurement vector (`target-out.bin`
+//! vs `host-f32.bin`), and the law with its front end, line-drop compensation and double loop
+//! over the EMT vector (`target-emt-out.bin` vs `host-emt-f32.bin`, [`crate::emt`]).
 
 use std::path::Path;
 
 use crate::case::Case;
+use crate::emt::{EmtCase, EMT_WORDS};
 use crate::instructions::instructions;
-use crate::record::{compare_words, f64_values, read_words, NAMES, UNITS, WORDS};
+use crate::record::{compare_words, f64_values, read_words, EMT_NAMES, NAMES, UNITS, WORDS};
+
+/// Where the plugin's counts of one step function are, and the image they come from.
+pub struct Counted<'a> {
+    pub counts: Option<&'a Path>,
+    pub elf: Option<&'a Path>,
+    pub tool: &'a str,
+}
+
+/// max |f32 − f64| per float over records of `words` words whose first [`WORDS`] are the law's
+/// (phases compared on the circle; the flags word skipped; in the EMT record the command `u`
+/// last). `f64_of(dg, step)` gives the f64 values in the same order, without the flags.
+fn worst_gaps(
+    target: &[u32],
+    words: usize,
+    n_dg: usize,
+    f64_of: impl Fn(usize, usize) -> Option<Vec<f64>>,
+) -> Vec<f64> {
+    let mut worst = vec![0.0f64; words - 1];
+    for (r, rec) in target.chunks_exact(words).enumerate() {
+        let (step, dg) = (r / n_dg, r % n_dg);
+        let Some(e) = f64_of(dg, step) else {
+            break;
+        };
+        for (j, w) in worst.iter_mut().enumerate() {
+            // The flags word (WORDS - 1) is not a float.
+            let (word, want) = if j < WORDS - 1 {
+                (rec[j], e[j])
+            } else {
+                (rec[j + 1], e[j])
+            };
+            let x = f32::from_bits(word) as f64;
+            let mut d = (x - want).abs();
+            // Phases wrap: compare on the circle.
+            if j == 2 {
+                d = (d - d.round()).abs();
+            } else if j == 3 {
+                let t = std::f64::consts::TAU;
+                d = (d - t * (d / t).round()).abs();
+            }
+            *w = w.max(d);
+        }
+    }
+    worst
+}
+
+fn count(
+    c: &Counted,
+    n_dg: usize,
+    records: usize,
+    what: &str,
+) -> Result<(String, Option<(f64, u64, u64)>), String> {
+    match c.counts {
+        Some(p) => {
+            let (mean, min, max, rep) = instructions(p, c.elf, c.tool, n_dg, records, what)?;
+            eprint!("{rep}");
+            Ok((
+                format!("{} (mean; min {min}, max {max})", mean.round() as u64),
+                Some((mean, min, max)),
+            ))
+        }
+        None => Ok(("not counted".into(), None)),
+    }
+}
 
 pub fn compare(
     dir: &Path,
     case: &Case,
-    counts: Option<&Path>,
-    elf: Option<&Path>,
-    tool: &str,
+    law: &Counted,
+    emt_counts: &Counted,
 ) -> Result<bool, String> {
     let n_dg = case.n_dg();
     let host = read_words(&dir.join("host-f32.bin"))?;
@@ -22,36 +87,22 @@ pub fn compare(
     if case.host_f32_words() != host {
         return Err("host-f32.bin is stale: run `gen` again".into());
     }
-    let (records, bad, report) = compare_words(&target, &host, n_dg);
+    let (records, bad, report) = compare_words(&target, &host, n_dg, &NAMES);
     let identical = bad == 0 && records == case.n_steps() * n_dg;
     eprint!("{report}");
     eprintln!(
-        "embedded: target vs x86_64 f32: {records} records ({} steps x {n_dg} DGs) x {WORDS} words, {bad} records differ",
+        "embedded: law: target vs x86_64 f32: {records} records ({} steps x {n_dg} DGs) x {WORDS} words, {bad} records differ",
         records / n_dg.max(1)
     );
 
     // f32 (target) against the f64 law.
     let f64_run = case.run::<f64>();
-    let mut worst = [0.0f64; WORDS - 1];
-    for (r, rec) in target.chunks_exact(WORDS).enumerate() {
-        let (step, dg) = (r / n_dg, r % n_dg);
-        let Some(o) = f64_run.get(dg).and_then(|d| d.get(step)) else {
-            break;
-        };
-        let e = f64_values(o);
-        for j in 0..WORDS - 1 {
-            let x = f32::from_bits(rec[j]) as f64;
-            let mut d = (x - e[j]).abs();
-            // Phases wrap: compare on the circle.
-            if j == 2 {
-                d = (d - d.round()).abs();
-            } else if j == 3 {
-                let t = std::f64::consts::TAU;
-                d = (d - t * (d / t).round()).abs();
-            }
-            worst[j] = worst[j].max(d);
-        }
-    }
+    let worst = worst_gaps(&target, WORDS, n_dg, |dg, step| {
+        f64_run
+            .get(dg)
+            .and_then(|d| d.get(step))
+            .map(|o| f64_values(o).to_vec())
+    });
     eprintln!(
         "embedded: max |f32 - f64| over {} steps x {n_dg} DGs (f64 = the DgController FMU's law):",
         records / n_dg.max(1)
@@ -85,19 +136,56 @@ pub fn compare(
             .collect::<Vec<_>>()
             .join(", ")
     );
+    let (ipc, _) = count(law, n_dg, records, "control step (the law alone)")?;
 
-    let ipc = match counts {
-        Some(p) => {
-            let (mean, min, max, rep) = instructions(p, elf, tool, n_dg, records)?;
-            eprint!("{rep}");
-            format!("{} (mean; min {min}, max {max})", mean.round() as u64)
-        }
-        None => "not counted".into(),
-    };
-    println!(
-        "embedded: {} steps, bit-identical: {}, max |f32-f64| = {headline}, instructions/step = {ipc}",
-        records / n_dg.max(1),
-        if identical { "yes" } else { "no" }
+    // The law + front end + line drop + double loop over the EMT vector.
+    let emt = EmtCase::new(case)?;
+    let host_emt = read_words(&dir.join("host-emt-f32.bin"))?;
+    let target_emt = read_words(&dir.join("target-emt-out.bin"))?;
+    if emt.host_f32_words(case)? != host_emt {
+        return Err("host-emt-f32.bin is stale: run `gen` again".into());
+    }
+    let (emt_records, emt_bad, report) = compare_words(&target_emt, &host_emt, n_dg, &EMT_NAMES);
+    let emt_identical = emt_bad == 0 && emt_records == case.n_steps() * n_dg;
+    eprint!("{report}");
+    eprintln!(
+        "embedded: law + double loop: target vs x86_64 f32: {emt_records} records ({} steps x {n_dg} DGs) x {EMT_WORDS} words, {emt_bad} records differ",
+        emt_records / n_dg.max(1)
     );
-    Ok(identical)
+    let f64_emt = emt.run::<f64>(case)?;
+    let emt_worst = worst_gaps(&target_emt, EMT_WORDS, n_dg, |dg, step| {
+        f64_emt.get(dg).and_then(|d| d.get(step)).map(|(o, u)| {
+            let mut v = f64_values(o).to_vec();
+            v.push(*u);
+            v
+        })
+    });
+    eprintln!(
+        "embedded: law + double loop: max |f32 - f64| over {} steps x {n_dg} DGs (f32 replayed \
+         open loop on the f64 closed loop's samples; f64 = that closed loop's own commands):",
+        emt_records / n_dg.max(1)
+    );
+    for (j, w) in emt_worst.iter().enumerate() {
+        let k = if j < WORDS - 1 { j } else { j + 1 };
+        let u = if k < WORDS { UNITS[k] } else { "V" };
+        eprintln!("    {:>9}  {:.3e} {u}", EMT_NAMES[k], w);
+    }
+    let u_gap = emt_worst.last().copied().unwrap_or(f64::NAN);
+    let v_gap = emt_worst.get(5).copied().unwrap_or(f64::NAN);
+    let (emt_ipc, _) = count(
+        emt_counts,
+        n_dg,
+        emt_records,
+        "law + double-loop step (front end, law, line drop, double loop)",
+    )?;
+
+    println!(
+        "embedded: {} steps, bit-identical: {}, max |f32-f64| = {headline}, instructions/step = {ipc}; \
+         law + double loop: {} steps, bit-identical: {}, max |f32-f64| = {u_gap:.1e} V (u; v_ref {v_gap:.1e} V), instructions/step = {emt_ipc}",
+        records / n_dg.max(1),
+        if identical && emt_identical { "yes" } else { "no" },
+        emt_records / n_dg.max(1),
+        if emt_identical { "yes" } else { "no" },
+    );
+    Ok(identical && emt_identical)
 }

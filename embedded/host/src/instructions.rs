@@ -103,12 +103,14 @@ impl Tree {
     }
 }
 
+/// `what`: the counted step, as the report names it.
 pub fn instructions(
     counts: &Path,
     elf: Option<&Path>,
     tool: &str,
     n_dg: usize,
     records: usize,
+    what: &str,
 ) -> Result<(f64, u64, u64, String), String> {
     let c = read_counts(counts)?;
     let mut rep = String::new();
@@ -125,9 +127,9 @@ pub fn instructions(
     let max = c.windows.iter().max().copied().unwrap_or(0);
     writeln!(
         rep,
-        "embedded: instructions per control step on the Cortex-M4F (first instruction of the \
-         step function to its return, sin/cos reference included; exact counts from the TCG \
-         plugin over {} calls): mean {mean:.1}, min {min}, max {max}",
+        "embedded: instructions per {what} on the Cortex-M4F (first instruction of the step \
+         function to its return, callees included; exact counts from the TCG plugin over {} \
+         calls): mean {mean:.1}, min {min}, max {max}",
         c.windows.len()
     )
     .unwrap();

@@ -9,11 +9,17 @@
 //! * `meas.bin`: `(I, P, Q)` per step and DG as little-endian f32, step-major;
 //! * `host-f32.bin`: the x86_64 f32 run of the same core over the same vector: per step and
 //!   DG the 11 floats of `Output` (raw bits) and its flags, 12 little-endian words;
-//! * `c_vector.h`: tables and parameters as bit patterns for the C ABI test programs.
+//! * `emt.bin`: the EMT vector of the DG unit ([`emt`]): `(v_o, i_f, i_o)` per sample and DG
+//!   as little-endian f32, step-major, recorded from an f64 closed loop with Table 1's filters;
+//! * `host-emt-f32.bin`: the x86_64 f32 replay of the law + front end + line drop + double loop
+//!   over it: per sample and DG the 12 words of the law and the bridge voltage command's bits;
+//! * `c_vector.h`: tables, parameters, gains and lines as bit patterns for the C ABI test
+//!   programs.
 //!
-//! `compare DIR [--counts FILE --elf ELF --addr2line TOOL]` compares `DIR/target-out.bin`
-//! (written by the firmware under qemu) word for word with `host-f32.bin`, runs the f64 law
-//! (the DgController FMU's path) and reports max |f32 − f64| per output; with the plugin's
+//! `compare DIR [--counts FILE --emt-counts FILE --elf ELF --addr2line TOOL]` compares
+//! `DIR/target-out.bin` and `DIR/target-emt-out.bin` (written by the firmware under qemu) word
+//! for word with `host-f32.bin` and `host-emt-f32.bin`, runs the f64 law (the DgController
+//! FMU's path) and the f64 unit and reports max |f32 − f64| per output; with the plugin's
 //! counts it reports instructions per step and where they go. The last line on stdout is the
 //! summary; the exit status is 1 unless the target is bit-identical.
 
@@ -21,6 +27,7 @@
 
 mod case;
 mod compare;
+mod emt;
 mod instructions;
 mod panics;
 /// The field order of the parameters' bit patterns, shared with the firmware.
@@ -58,7 +65,7 @@ fn main() -> ExitCode {
     let (cmd, dir) = match (args.first(), args.get(1)) {
         (Some(c), Some(d)) => (c.as_str(), PathBuf::from(d)),
         _ => {
-            eprintln!("usage: cascade-embedded-host gen|compare DIR [--t-end S] [--counts FILE --elf ELF --addr2line TOOL]");
+            eprintln!("usage: cascade-embedded-host gen|compare DIR [--t-end S] [--counts FILE --emt-counts FILE --elf ELF --addr2line TOOL]");
             return ExitCode::from(2);
         }
     };
@@ -80,9 +87,19 @@ fn main() -> ExitCode {
         ),
         "compare" => {
             let counts = opt("--counts").map(PathBuf::from);
+            let emt_counts = opt("--emt-counts").map(PathBuf::from);
             let elf = opt("--elf").map(PathBuf::from);
             let tool = opt("--addr2line").unwrap_or_else(|| "arm-none-eabi-addr2line".into());
-            compare::compare(&dir, &case, counts.as_deref(), elf.as_deref(), &tool)
+            let law = compare::Counted {
+                counts: counts.as_deref(),
+                elf: elf.as_deref(),
+                tool: &tool,
+            };
+            let emt = compare::Counted {
+                counts: emt_counts.as_deref(),
+                ..law
+            };
+            compare::compare(&dir, &case, &law, &emt)
         }
         _ => Err(format!("unknown command `{cmd}`")),
     };

@@ -1,6 +1,7 @@
 //! The output record the firmware, the C drivers and the host exchange: per step and DG the 11
-//! floats of `controller::Output` as f32 bits and its flags, [`WORDS`] little-endian words; its
-//! names and units, reading a file of records and comparing two word for word.
+//! floats of `controller::Output` as f32 bits and its flags, [`WORDS`] little-endian words (the
+//! EMT record adds the bridge voltage command: [`EMT_NAMES`]); its names and units, reading a
+//! file of records and comparing two word for word.
 
 use controller::Output;
 use std::fmt::Write as _;
@@ -23,6 +24,23 @@ pub const NAMES: [&str; WORDS] = [
 ];
 pub const UNITS: [&str; WORDS] = [
     "Hz", "rad/s", "turns", "rad", "V", "V", "", "", "", "W", "var", "",
+];
+/// The EMT record (law + front end + line drop + double loop): the law's words, then the
+/// bridge voltage command `u` (V) as f32 bits.
+pub const EMT_NAMES: [&str; WORDS + 1] = [
+    "f",
+    "omega",
+    "theta",
+    "theta_rad",
+    "V_ref",
+    "v_ref",
+    "sin",
+    "cos",
+    "phi",
+    "P_f",
+    "Q_f",
+    "flags",
+    "u",
 ];
 
 pub fn f32_words(o: &Output<f64>) -> [u32; WORDS] {
@@ -73,15 +91,17 @@ pub fn read_words(p: &Path) -> Result<Vec<u32>, String> {
         .collect())
 }
 
-/// Compares two output files word for word; returns (records, mismatching records, report).
-pub fn compare_words(a: &[u32], b: &[u32], n_dg: usize) -> (usize, usize, String) {
+/// Compares two output files of records of `names.len()` words word for word; returns
+/// (records, mismatching records, report).
+pub fn compare_words(a: &[u32], b: &[u32], n_dg: usize, names: &[&str]) -> (usize, usize, String) {
     let mut report = String::new();
-    let records = a.len().max(b.len()) / WORDS;
+    let words = names.len();
+    let records = a.len().max(b.len()) / words;
     if a.len() != b.len() {
         writeln!(report, "length differs: {} vs {} words", a.len(), b.len()).unwrap();
     }
     let mut bad = 0;
-    for (r, (x, y)) in a.chunks_exact(WORDS).zip(b.chunks_exact(WORDS)).enumerate() {
+    for (r, (x, y)) in a.chunks_exact(words).zip(b.chunks_exact(words)).enumerate() {
         if x != y {
             if bad < 5 {
                 for (j, (p, q)) in x.iter().zip(y).enumerate() {
@@ -91,7 +111,7 @@ pub fn compare_words(a: &[u32], b: &[u32], n_dg: usize) -> (usize, usize, String
                             "step {} DG {}: {} 0x{p:08x} ({}) vs 0x{q:08x} ({})",
                             r / n_dg,
                             r % n_dg + 1,
-                            NAMES[j],
+                            names[j],
                             f32::from_bits(*p),
                             f32::from_bits(*q)
                         )

@@ -1,22 +1,34 @@
-//! `gen`: writes the firmware's test vector and the x86_64 f32 run into a folder — `vector.rs`
-//! (constants, tables and `Params` as Rust source with the bit pattern of every float literal),
-//! `meas.bin`, `host-f32.bin` and `c_vector.h` (tables and parameters as bit patterns for the C
-//! ABI test programs).
+//! `gen`: writes the firmware's test vectors and the x86_64 f32 runs into a folder — `vector.rs`
+//! (constants, tables, `Params`, the double loop's gains and the line-drop compensation as Rust
+//! source with the bit pattern of every float literal), `meas.bin` and `host-f32.bin` (the
+//! law), `emt.bin` and `host-emt-f32.bin` (the law with its front end, line-drop compensation
+//! and double loop, [`crate::emt`]), and `c_vector.h` (the same as bit patterns for the C ABI
+//! test programs).
 
-use controller::{Params, SAMPLE_PERIOD_S};
+use controller::{InnerGains, LineDrop, Params, SAMPLE_PERIOD_S};
 use design::Config;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::case::Case;
+use crate::emt::{EmtCase, EMT_WORDS, GAINS};
 use crate::list;
-use crate::params::param_floats;
+use crate::params::{gain_floats, line_floats, param_floats};
 use crate::record::WORDS;
 
-/// Shortest literal that parses back to exactly `x` (Rust's `Debug` round-trips).
+/// Shortest literal that parses back to exactly `x` (Rust's `Debug` round-trips); infinities
+/// as `f32::INFINITY` (the gains' `u_max_v` may be one).
 fn lit(x: f32) -> String {
+    if x.is_infinite() {
+        return if x > 0.0 {
+            "f32::INFINITY"
+        } else {
+            "f32::NEG_INFINITY"
+        }
+        .into();
+    }
     let s = format!("{x:?}");
-    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+    if s.contains('.') || s.contains('e') || s.contains("NaN") {
         s
     } else {
         format!("{s}.0")
@@ -29,6 +41,26 @@ fn f32_params(cfg: &Config, i: usize) -> Params<f32> {
 
 pub fn gen(dir: &Path, case: &Case) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let emt = EmtCase::new(case)?;
+    // The f64 replay is the closed loop's controller: the same commands, bit for bit.
+    let replay = emt.run::<f64>(case)?;
+    for (i, (r, u)) in replay.iter().zip(&emt.u_closed).enumerate() {
+        if r.iter().zip(u).any(|(a, b)| a.1.to_bits() != b.to_bits()) {
+            return Err(format!(
+                "DG {}: the f64 replay does not reproduce the closed loop",
+                i + 1
+            ));
+        }
+    }
+    let gains: InnerGains<f32> = GAINS.convert();
+    let lines: Vec<LineDrop<f32>> = emt
+        .line
+        .iter()
+        .map(|l| LineDrop {
+            r_ohm: l.r_ohm as f32,
+            l_h: l.l_h as f32,
+        })
+        .collect();
     let (x, g, s) = case.table.flat::<f32>();
     let n = case.n_dg();
     let k = x.len();
@@ -98,6 +130,43 @@ pub fn gen(dir: &Path, case: &Case) -> Result<(), String> {
         writeln!(w, "    [{}],", bits(&param_floats(p))).unwrap();
     }
     writeln!(w, "];").unwrap();
+    let gi = &gains;
+    writeln!(
+        w,
+        "pub static INNER_GAINS: controller::InnerGains<f32> = controller::InnerGains {{ \
+         kp_v_a_per_v: {}, kr_v_a_per_vs: {}, w_r_rad_s: {}, kp_i_v_per_a: {}, k_ff_i: {}, \
+         k_ff_v: {}, u_max_v: {} }};",
+        lit(gi.kp_v_a_per_v),
+        lit(gi.kr_v_a_per_vs),
+        lit(gi.w_r_rad_s),
+        lit(gi.kp_i_v_per_a),
+        lit(gi.k_ff_i),
+        lit(gi.k_ff_v),
+        lit(gi.u_max_v)
+    )
+    .unwrap();
+    writeln!(
+        w,
+        "pub static INNER_GAINS_BITS: [u32; 7] = [{}];",
+        bits(&gain_floats(gi))
+    )
+    .unwrap();
+    writeln!(
+        w,
+        "pub static LINE_DROP: [controller::LineDrop<f32>; N_DG] = [{}];",
+        list(&lines, |l| format!(
+            "controller::LineDrop {{ r_ohm: {}, l_h: {} }}",
+            lit(l.r_ohm),
+            lit(l.l_h)
+        ))
+    )
+    .unwrap();
+    writeln!(
+        w,
+        "pub static LINE_DROP_BITS: [[u32; 2]; N_DG] = [{}];",
+        list(&lines, |l| format!("[{}]", bits(&line_floats(l))))
+    )
+    .unwrap();
     write(dir.join("vector.rs"), rs.as_bytes())?;
 
     let mut meas = Vec::with_capacity(case.n_steps() * n * 12);
@@ -117,6 +186,23 @@ pub fn gen(dir: &Path, case: &Case) -> Result<(), String> {
         .flat_map(|w| w.to_le_bytes())
         .collect();
     write(dir.join("host-f32.bin"), &out)?;
+
+    let mut samples = Vec::with_capacity(case.n_steps() * n * 12);
+    for step in 0..case.n_steps() {
+        for dg in &emt.samples {
+            let s = &dg[step];
+            for v in [s.v_o_v, s.i_f_a, s.i_o_a] {
+                samples.extend_from_slice(&(v as f32).to_le_bytes());
+            }
+        }
+    }
+    write(dir.join("emt.bin"), &samples)?;
+    let out: Vec<u8> = emt
+        .host_f32_words(case)?
+        .iter()
+        .flat_map(|w| w.to_le_bytes())
+        .collect();
+    write(dir.join("host-emt-f32.bin"), &out)?;
 
     let mut h = String::new();
     let w = &mut h;
@@ -158,12 +244,64 @@ pub fn gen(dir: &Path, case: &Case) -> Result<(), String> {
         writeln!(w, "    {{{}}},", bits(&param_floats(p))).unwrap();
     }
     writeln!(w, "}};").unwrap();
+    writeln!(w, "#define CV_EMT_WORDS {EMT_WORDS}").unwrap();
+    writeln!(
+        w,
+        "/* kp_v_a_per_v, kr_v_a_per_vs, w_r_rad_s, kp_i_v_per_a, k_ff_i, k_ff_v, u_max_v */"
+    )
+    .unwrap();
+    writeln!(
+        w,
+        "static const uint32_t CV_INNER_GAINS[7] = {{{}}};",
+        bits(&gain_floats(&gains))
+    )
+    .unwrap();
+    writeln!(w, "/* r_line_ohm, l_line_h */").unwrap();
+    writeln!(
+        w,
+        "static const uint32_t CV_LINE_DROP[CV_N_DG][2] = {{{}}};",
+        list(&lines, |l| format!("{{{}}}", bits(&line_floats(l))))
+    )
+    .unwrap();
     write(dir.join("c_vector.h"), h.as_bytes())?;
     eprintln!(
         "embedded: vector: {} steps x {n} DGs ({} s at 12.8 kHz), K = {k}, {} bytes of measurements",
         case.n_steps(),
         case.t_end,
         meas.len()
+    );
+    eprintln!(
+        "embedded: EMT vector (law + front end + line drop + double loop): {} steps x {n} DGs of \
+         (v_o, i_f, i_o) from the f64 closed loop with Table 1's LC filters and Case 1's loads, \
+         {} bytes; worst |v_o - (v_ref + line drop)| per DG over the 20 ms before each load \
+         change and the end: {}; over the 20 ms after each load change: {}",
+        case.n_steps(),
+        samples.len(),
+        list(&emt.tracking(), |e| format!("{:.1e} V", e.0)),
+        list(&emt.tracking(), |e| format!("{:.2} V", e.1))
+    );
+    // The same closed loop with f32 controllers: what the replay's open-loop gap means in the
+    // loop.
+    let f32_loop = EmtCase::closed_loop::<f32>(case)?;
+    let gap = |a: &[Vec<f64>], b: &[Vec<f64>]| {
+        a.iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    let v_o = |e: &EmtCase| -> Vec<Vec<f64>> {
+        e.samples
+            .iter()
+            .map(|d| d.iter().map(|s| s.v_o_v).collect())
+            .collect()
+    };
+    eprintln!(
+        "embedded: the same closed loop with f32 controllers: max |f32 - f64| of v_o {:.1e} V, \
+         of the command u {:.1e} V; worst |v_o - (v_ref + line drop)| before each load change: {}",
+        gap(&v_o(&f32_loop), &v_o(&emt)),
+        gap(&f32_loop.u_closed, &emt.u_closed),
+        list(&f32_loop.tracking(), |e| format!("{:.1e} V", e.0))
     );
     Ok(())
 }

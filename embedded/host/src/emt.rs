@@ -1,0 +1,296 @@
+//! The EMT test case of the DG unit (issue 16): the law with its front end, line-drop
+//! compensation and double loop at every sample, as firmware runs it.
+//!
+//! The sequence is recorded from a closed loop on the host, in f64: the paper's three DGs
+//! (`examples/paper.toml`, Table 1: `L_f` = 1.5 mH, `R_f` = 0.4 Ω, `C_f` = 20 µF,
+//! `R_d` = 3.3 Ω, the DGs' lines) in the EMT string of crate `network` (`network::emt::Emt`,
+//! trapezoidal, substeps of ≤ 5 µs) with the series R–L loads of Case 1
+//! (`cascade_testkit::CASE1_LOADS`, drawn at V_PCC and the nominal frequency), each DG running
+//! `DgLaw::step_instantaneous` then `DgUnit::emt` with the gains [`GAINS`] and its own line's
+//! compensation, one sample of 1/12 800 s per step. The bridge voltage each DG commands is held
+//! over the next sample. Recorded per sample and DG: the samples the DG takes, `v_o`, `i_f`,
+//! `i_o` (= the string current).
+//!
+//! The firmware and the C ABI replay that sequence in f32 (open loop: their commands do not
+//! drive the plant); the host's f32 replay of the same code on the same inputs is the reference
+//! they must match bit for bit. The f64 replay reproduces the closed loop's commands exactly
+//! (checked by `gen`), so f32 − f64 is the precision of the f32 unit along the f64 trajectory.
+
+use cascade_testkit::CASE1_LOADS;
+use controller::{
+    Curves, DgLaw, DgUnit, FrontEndState, InnerGains, InnerLoop, InnerSamples, InnerState,
+    LineDrop, Output, Real, SAMPLE_PERIOD_S,
+};
+use network::emt::Emt;
+use network::{Branch, Circuit, Load};
+
+use crate::case::Case;
+use crate::record::{f32_words, WORDS};
+
+/// The double loop's gains: a fixed set, stable for Table 1's filter at 12.8 kHz with the
+/// one-sample computation delay (the closed loop below settles within a few cycles after each
+/// load step). Not the output of a design procedure: `design::inner` had not landed when this
+/// was written.
+pub const GAINS: InnerGains<f64> = InnerGains {
+    kp_v_a_per_v: 0.05,
+    kr_v_a_per_vs: 20.0,
+    w_r_rad_s: 0.0,
+    kp_i_v_per_a: 6.0,
+    k_ff_i: 1.0,
+    k_ff_v: 1.0,
+    u_max_v: f64::INFINITY,
+};
+
+/// The EMT string's largest internal step, s (the native simulation's default).
+const H_MAX_S: f64 = 5e-6;
+
+/// Words of one EMT record: the law's [`WORDS`] and the bridge voltage command's bits.
+pub const EMT_WORDS: usize = WORDS + 1;
+
+pub struct EmtCase {
+    /// Per DG, per sample: what the DG samples at `t_k` (f64, as recorded).
+    pub samples: Vec<Vec<InnerSamples<f64>>>,
+    /// Per DG: its line-drop compensation (its own line).
+    pub line: Vec<LineDrop<f64>>,
+    /// Per DG, per sample: the bridge voltage the closed loop applied over `[t_k, t_{k+1})`.
+    pub u_closed: Vec<Vec<f64>>,
+    /// Per DG, per sample: the reference the double loop tracks, `v_ref` plus the line's drop,
+    /// V (for the tracking report).
+    pub v_ref: Vec<Vec<f64>>,
+}
+
+fn load_at(t: f64, v_pcc: f64, omega: f64) -> Load {
+    let &(_, p, q) = CASE1_LOADS
+        .iter()
+        .rev()
+        .find(|l| t >= l.0)
+        .unwrap_or(&CASE1_LOADS[0]);
+    Load::from_power(p, q, v_pcc, omega)
+}
+
+impl EmtCase {
+    /// The closed loop in f64 over `case.n_steps()` samples.
+    pub fn new(case: &Case) -> Result<EmtCase, String> {
+        EmtCase::closed_loop::<f64>(case)
+    }
+
+    /// The closed loop with the controllers in `R` (the plant in f64; samples are converted
+    /// with `R::from_f64`, commands back with `to_f64`): `R = f64` is the recorded sequence,
+    /// `R = f32` shows what f32 firmware does in the loop.
+    pub fn closed_loop<R: Real>(case: &Case) -> Result<EmtCase, String> {
+        let cfg = &case.cfg;
+        let n = case.n_dg();
+        let dt = SAMPLE_PERIOD_S;
+        let mut branches = Vec::with_capacity(n);
+        let mut line = Vec::with_capacity(n);
+        for (i, d) in cfg.dg.iter().enumerate() {
+            let f = cfg.filter(i).map_err(|e| e.to_string())?;
+            branches.push(Branch {
+                l_f_h: f.l_f_h,
+                r_f_ohm: f.r_f_ohm,
+                c_f_f: f.c_f_f,
+                r_d_ohm: f.r_d_ohm,
+                l_line_h: d.l_line_h,
+                r_line_ohm: d.r_line_ohm,
+            });
+            line.push(LineDrop {
+                r_ohm: d.r_line_ohm,
+                l_h: d.l_line_h,
+            });
+        }
+        let circuit = Circuit::new(branches).map_err(|e| e.to_string())?;
+        let mut net = Emt::new(circuit, H_MAX_S).map_err(|e| e.to_string())?;
+        let (x, g, s) = case.table.flat::<R>();
+        let curves = Curves::new(&x, &g, &s).map_err(|e| format!("{e:?}"))?;
+        let c = |x: f64| R::from_f64(x);
+        let mut dg: Vec<Dg<R>> = line
+            .iter()
+            .enumerate()
+            .map(|(i, l)| {
+                let l = LineDrop {
+                    r_ohm: c(l.r_ohm),
+                    l_h: c(l.l_h),
+                };
+                Dg::new(case, i, &curves, l)
+            })
+            .collect::<Result<_, _>>()?;
+        let (v_pcc, omega) = (cfg.grid.v_pcc_v, std::f64::consts::TAU * cfg.f_nom_hz());
+        let steps = case.n_steps();
+        let mut now = vec![InnerSamples::<f64>::default(); n];
+        let mut samples = vec![Vec::with_capacity(steps); n];
+        let mut u_closed = vec![Vec::with_capacity(steps); n];
+        let mut v_ref = vec![Vec::with_capacity(steps); n];
+        let mut u = vec![0.0; n];
+        for k in 0..steps {
+            for i in 0..n {
+                samples[i].push(now[i]);
+                let si = InnerSamples {
+                    v_o_v: c(now[i].v_o_v),
+                    i_f_a: c(now[i].i_f_a),
+                    i_o_a: c(now[i].i_o_a),
+                };
+                let (o, ui) = dg[i].step(&curves, &si);
+                u[i] = ui.to_f64();
+                u_closed[i].push(u[i]);
+                let d = &dg[i];
+                let r = o.v_ref_v + d.unit.line_drop.instantaneous(&d.fe, o.omega_rad_s);
+                v_ref[i].push(r.to_f64());
+            }
+            let load = load_at(k as f64 * dt, v_pcc, omega);
+            let out = net.step(dt, &load, &u).map_err(|e| e.to_string())?;
+            for (i, s) in now.iter_mut().enumerate() {
+                *s = InnerSamples {
+                    v_o_v: out.v_out_v[i],
+                    i_f_a: net.state().i_f_a[i],
+                    i_o_a: out.i_s_a,
+                };
+            }
+        }
+        Ok(EmtCase {
+            samples,
+            line,
+            u_closed,
+            v_ref,
+        })
+    }
+
+    /// Replays every DG's unit in `R` over the recorded samples (converted with
+    /// `R::from_f64`, as the vector's f32 are): per DG and sample, the law's outputs and the
+    /// bridge voltage command.
+    pub fn run<R: Real>(&self, case: &Case) -> Result<Vec<Vec<(Output<f64>, f64)>>, String> {
+        let (x, g, s) = case.table.flat::<R>();
+        let curves = Curves::new(&x, &g, &s).map_err(|e| format!("{e:?}"))?;
+        let mut res = Vec::with_capacity(self.samples.len());
+        for (i, seq) in self.samples.iter().enumerate() {
+            let c = |x: f64| R::from_f64(x);
+            let line = LineDrop {
+                r_ohm: c(self.line[i].r_ohm),
+                l_h: c(self.line[i].l_h),
+            };
+            let mut dg = Dg::<R>::new(case, i, &curves, line)?;
+            res.push(
+                seq.iter()
+                    .map(|s| {
+                        let s = InnerSamples {
+                            v_o_v: c(s.v_o_v),
+                            i_f_a: c(s.i_f_a),
+                            i_o_a: c(s.i_o_a),
+                        };
+                        let (o, u) = dg.step(&curves, &s);
+                        (to_f64(&o), u.to_f64())
+                    })
+                    .collect(),
+            );
+        }
+        Ok(res)
+    }
+
+    /// The x86_64 f32 replay as the firmware writes it: per sample and DG the
+    /// [`EMT_WORDS`] words, step-major.
+    pub fn host_f32_words(&self, case: &Case) -> Result<Vec<u32>, String> {
+        let r = self.run::<f32>(case)?;
+        let steps = r.first().map_or(0, |d| d.len());
+        Ok((0..steps)
+            .flat_map(|k| {
+                r.iter().flat_map(move |d| {
+                    let (o, u) = &d[k];
+                    let mut w = [0u32; EMT_WORDS];
+                    w[..WORDS].copy_from_slice(&f32_words(o));
+                    w[WORDS] = (*u as f32).to_bits();
+                    w
+                })
+            })
+            .collect())
+    }
+
+    /// How the closed loop's double loop tracks its reference (the law's `v_ref` plus the line's
+    /// drop), per DG: the worst `|v_o − v_ref|` (V) at the same sample over the 20 ms before
+    /// each load change and the end (steady state: the resonator removes the error at `ω_i`,
+    /// the computation delay included), and over the 20 ms after each load change (the
+    /// transient).
+    pub fn tracking(&self) -> Vec<(f64, f64)> {
+        let dt = SAMPLE_PERIOD_S;
+        let steps = self.samples.first().map_or(0, |s| s.len());
+        let changes: Vec<usize> = CASE1_LOADS
+            .iter()
+            .map(|l| (l.0 / dt).round() as usize)
+            .chain([steps])
+            .filter(|&e| e <= steps)
+            .collect();
+        let win = (0.02 / dt).round() as usize;
+        (0..self.samples.len())
+            .map(|i| {
+                let err = |k: usize| (self.samples[i][k].v_o_v - self.v_ref[i][k]).abs();
+                let worst = |r: std::ops::Range<usize>| r.map(err).fold(0.0, f64::max);
+                let steady = changes
+                    .iter()
+                    .skip(1)
+                    .map(|&e| worst(e.saturating_sub(win)..e))
+                    .fold(0.0, f64::max);
+                let transient = changes
+                    .iter()
+                    .skip(1)
+                    .filter(|&&e| e < steps)
+                    .map(|&e| worst(e..(e + win).min(steps)))
+                    .fold(0.0, f64::max);
+                (steady, transient)
+            })
+            .collect()
+    }
+}
+
+/// One DG's law, front end, unit and their states.
+struct Dg<R> {
+    law: DgLaw<R>,
+    st: controller::DgState<R>,
+    fe: FrontEndState<R>,
+    unit: DgUnit<R>,
+    inner: InnerState<R>,
+}
+
+impl<R: Real> Dg<R> {
+    fn new(case: &Case, i: usize, curves: &Curves<R>, line: LineDrop<R>) -> Result<Dg<R>, String> {
+        let law = DgLaw::new(case.cfg.params(i, false).convert::<R>(), dt::<R>())
+            .map_err(|e| format!("{e:?}"))?;
+        let inner = InnerLoop::new(GAINS.convert::<R>(), dt::<R>()).map_err(|e| e.0.to_string())?;
+        Ok(Dg {
+            law,
+            st: law.initial_state(curves, R::ZERO),
+            fe: FrontEndState::default(),
+            unit: DgUnit {
+                line_drop: line,
+                inner: Some(inner),
+            },
+            inner: InnerState::default(),
+        })
+    }
+
+    fn step(&mut self, curves: &Curves<R>, s: &InnerSamples<R>) -> (Output<R>, R) {
+        let o = self
+            .law
+            .step_instantaneous(curves, &mut self.st, &mut self.fe, s.v_o_v, s.i_o_a);
+        let c = self.unit.emt(&mut self.inner, &self.fe, &o, s);
+        (o, c.v_v)
+    }
+}
+
+fn dt<R: Real>() -> R {
+    R::from_f64(SAMPLE_PERIOD_S)
+}
+
+fn to_f64<R: Real>(o: &Output<R>) -> Output<f64> {
+    Output {
+        f_hz: o.f_hz.to_f64(),
+        omega_rad_s: o.omega_rad_s.to_f64(),
+        theta_turns: o.theta_turns.to_f64(),
+        theta_rad: o.theta_rad.to_f64(),
+        v_ref_rms_v: o.v_ref_rms_v.to_f64(),
+        v_ref_v: o.v_ref_v.to_f64(),
+        sin_theta: o.sin_theta.to_f64(),
+        cos_theta: o.cos_theta.to_f64(),
+        phi: o.phi.to_f64(),
+        p_f_w: o.p_f_w.to_f64(),
+        q_f_w: o.q_f_w.to_f64(),
+        flags: o.flags,
+    }
+}
