@@ -55,22 +55,18 @@ fn worst_gaps(
     worst
 }
 
-fn count(
-    c: &Counted,
-    n_dg: usize,
-    records: usize,
-    what: &str,
-) -> Result<(String, Option<(f64, u64, u64)>), String> {
+/// The instructions per step of the summary line, with the detailed report to stderr.
+fn count(c: &Counted, n_dg: usize, records: usize, what: &str) -> Result<String, String> {
     match c.counts {
         Some(p) => {
             let (mean, min, max, rep) = instructions(p, c.elf, c.tool, n_dg, records, what)?;
             eprint!("{rep}");
-            Ok((
-                format!("{} (mean; min {min}, max {max})", mean.round() as u64),
-                Some((mean, min, max)),
+            Ok(format!(
+                "{} (mean; min {min}, max {max})",
+                mean.round() as u64
             ))
         }
-        None => Ok(("not counted".into(), None)),
+        None => Ok("not counted".into()),
     }
 }
 
@@ -136,7 +132,7 @@ pub fn compare(
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let (ipc, _) = count(law, n_dg, records, "control step (the law alone)")?;
+    let ipc = count(law, n_dg, records, "control step (the law alone)")?;
 
     // The law + front end + line drop + double loop over the EMT vector.
     let emt = EmtCase::new(case)?;
@@ -172,7 +168,7 @@ pub fn compare(
     }
     let u_gap = emt_worst.last().copied().unwrap_or(f64::NAN);
     let v_gap = emt_worst.get(5).copied().unwrap_or(f64::NAN);
-    let (emt_ipc, _) = count(
+    let emt_ipc = count(
         emt_counts,
         n_dg,
         emt_records,

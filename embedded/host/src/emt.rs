@@ -44,6 +44,9 @@ pub const GAINS: InnerGains<f64> = InnerGains {
 /// The EMT string's largest internal step, s (the native simulation's default).
 const H_MAX_S: f64 = 5e-6;
 
+/// Per DG, per sample: the law's outputs and the bridge voltage command, V.
+pub type Replay = Vec<Vec<(Output<f64>, f64)>>;
+
 /// Words of one EMT record: the law's [`WORDS`] and the bridge voltage command's bits.
 pub const EMT_WORDS: usize = WORDS + 1;
 
@@ -157,7 +160,7 @@ impl EmtCase {
     /// Replays every DG's unit in `R` over the recorded samples (converted with
     /// `R::from_f64`, as the vector's f32 are): per DG and sample, the law's outputs and the
     /// bridge voltage command.
-    pub fn run<R: Real>(&self, case: &Case) -> Result<Vec<Vec<(Output<f64>, f64)>>, String> {
+    pub fn run<R: Real>(&self, case: &Case) -> Result<Replay, String> {
         let (x, g, s) = case.table.flat::<R>();
         let curves = Curves::new(&x, &g, &s).map_err(|e| format!("{e:?}"))?;
         let mut res = Vec::with_capacity(self.samples.len());
