@@ -228,7 +228,10 @@ lib_fns=$(nm --defined-only "$ffi_host/release/libcascade_controller.a" 2>/dev/n
 mkdir -p "$cabi/mutant"
 for mutation in 's/#define CASCADE_ERR_SIZE (-7)/#define CASCADE_ERR_SIZE (-9)/' \
   's/    float phi_min; /    uint32_t phi_min; /' \
-  's/int cascade_ctrl_step(cascade_ctrl \*ctrl, float i_rms_a/int cascade_ctrl_step(cascade_ctrl *ctrl, double i_rms_a/'; do
+  's/int cascade_ctrl_step(cascade_ctrl \*ctrl, float i_rms_a/int cascade_ctrl_step(cascade_ctrl *ctrl, double i_rms_a/' \
+  's/    float kp_i_v_per_a; /    uint32_t kp_i_v_per_a; /' \
+  's/#define CASCADE_ERR_KP_I (-12)/#define CASCADE_ERR_KP_I (-5)/' \
+  's/#define CASCADE_UNIT_SIZE 128/#define CASCADE_UNIT_SIZE 96/'; do
   sed "$mutation" "$header" >"$cabi/mutant/cascade_controller.h"
   cmp -s "$header" "$cabi/mutant/cascade_controller.h" && fail "header mutation did not apply: $mutation"
   if layout_check "$cabi/mutant" gcc 2>/dev/null; then
@@ -241,7 +244,8 @@ fi
 gcc -std=c11 -O2 -Wall -Wextra -Werror -I "$ffi/include" -I "$vec" "$emb_here/cabi/test_ffi.c" \
   -L "$ffi_host/release" -lcascade_controller -Wl,--gc-sections -o "$cabi/test_ffi" ||
   fail "C driver (host) build"
-c_host=$("$cabi/test_ffi" "$vec/meas.bin" "$vec/host-f32.bin") || { echo "$c_host" >&2; identical=no; }
+c_host=$("$cabi/test_ffi" "$vec/meas.bin" "$vec/host-f32.bin" "$vec/emt.bin" "$vec/host-emt-f32.bin") ||
+  { echo "$c_host" >&2; identical=no; }
 echo "$c_host" >>"$report"
 
 step "C ABI, target: controller-ffi for thumbv7em (staticlib), panic paths, C firmware under qemu"
@@ -263,28 +267,33 @@ arm-none-eabi-ld --gc-sections -e cascade_ctrl_step $(for f in $lib_fns; do prin
 } >>"$report"
 arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2 -g -std=c11 \
   -Wall -Wextra -Werror -ffreestanding -nostdlib -ffunction-sections -fdata-sections \
-  -Wa,--noexecstack -DCV_MEAS_FILE="\"$vec/meas.bin\"" -I "$ffi/include" -I "$vec" \
+  -Wa,--noexecstack -DCV_MEAS_FILE="\"$vec/meas.bin\"" -DCV_EMT_FILE="\"$vec/emt.bin\"" \
+  -I "$ffi/include" -I "$vec" \
   "$emb_here/cabi/test_ffi_target.c" -L "$emb_here/firmware" -T link.x -Wl,--gc-sections \
   "$ffi_a" -lgcc -o "$cabi/c-target.elf" || fail "C firmware build"
-cbegin=$(sym_addr "$cabi/c-target.elf" cascade_ctrl_step) || fail "no cascade_ctrl_step"
-cend=$(ret_addr "$cabi/c-target.elf" cascade_ctrl_step) || fail "not exactly one call of cascade_ctrl_step"
-rm -f "$run/c-target-out.bin" "$run/c-counts.txt"
-set +e
-qemu_run "$run" "$cabi/c-target.elf" \
-  -plugin "$emb_target/plugin/libinsn_count.so,begin=$cbegin,end=$cend,out=$run/c-counts.txt" \
-  >"$run/c-qemu.log" 2>&1
-rc=$?
-set -e
-[ $rc = 0 ] || { cat "$run/c-qemu.log" >&2; fail "C firmware exit status $rc under qemu"; }
-if cmp -s "$run/c-target-out.bin" "$vec/host-f32.bin"; then
-  c_target="yes"
-else
-  c_target="no"
-  identical=no
-fi
-c_ipc=$(awk '$1 == "w" { n++; s += $2; if (min == "" || $2 < min) min = $2; if ($2 > max) max = $2 }
-  END { if (n) printf "mean %.1f, min %d, max %d over %d calls", s / n, min, max, n }' "$run/c-counts.txt")
-echo "embedded: C firmware (arm-none-eabi-gcc) through cascade_controller.h on the Cortex-M4F: bit-identical with x86_64 f32: $c_target; instructions per cascade_ctrl_step (ABI checks + core step): $c_ipc" >>"$report"
+# Two runs, as for the Rust firmware: the counts of cascade_ctrl_step, then of cascade_unit_step.
+for fn in cascade_ctrl_step cascade_unit_step; do
+  cbegin=$(sym_addr "$cabi/c-target.elf" $fn) || fail "no $fn"
+  cend=$(ret_addr "$cabi/c-target.elf" $fn) || fail "not exactly one call of $fn"
+  rm -f "$run/c-target-out.bin" "$run/c-target-emt-out.bin" "$run/c-counts-$fn.txt"
+  set +e
+  qemu_run "$run" "$cabi/c-target.elf" \
+    -plugin "$emb_target/plugin/libinsn_count.so,begin=$cbegin,end=$cend,out=$run/c-counts-$fn.txt" \
+    >"$run/c-qemu-$fn.log" 2>&1
+  rc=$?
+  set -e
+  [ $rc = 0 ] || { cat "$run/c-qemu-$fn.log" >&2; fail "C firmware exit status $rc under qemu"; }
+done
+c_target=yes
+cmp -s "$run/c-target-out.bin" "$vec/host-f32.bin" || { c_target=no; identical=no; }
+c_target_emt=yes
+cmp -s "$run/c-target-emt-out.bin" "$vec/host-emt-f32.bin" || { c_target_emt=no; identical=no; }
+c_ipc() { # COUNTS: mean, min, max of the plugin's windows
+  awk '$1 == "w" { n++; s += $2; if (min == "" || $2 < min) min = $2; if ($2 > max) max = $2 }
+    END { if (n) printf "mean %.1f, min %d, max %d over %d calls", s / n, min, max, n }' "$1"
+}
+echo "embedded: C firmware (arm-none-eabi-gcc) through cascade_controller.h on the Cortex-M4F: bit-identical with x86_64 f32: $c_target; instructions per cascade_ctrl_step (ABI checks + core step): $(c_ipc "$run/c-counts-cascade_ctrl_step.txt")" >>"$report"
+echo "embedded: C firmware, DG unit: bit-identical with the x86_64 f32 replay: $c_target_emt; instructions per cascade_unit_step (ABI checks + front end, law, line drop, double loop): $(c_ipc "$run/c-counts-cascade_unit_step.txt")" >>"$report"
 
 step "self-test of the panic guard (scratch copies; must fail where a panic is added)"
 selftest() { # NAME SED-SCRIPT: a renamed copy of the firmware with an edit; prints its dir

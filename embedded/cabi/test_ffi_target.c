@@ -1,13 +1,16 @@
 /* Bare-metal C firmware for the Cortex-M4F (qemu -M mps2-an386) that drives the controller
  * through the C ABI (libcascade_controller.a for thumbv7em-none-eabihf) over the embedded test
- * vector and writes every output's raw bits to the host file c-target-out.bin through
- * semihosting (12 little-endian words per step and DG, as the Rust firmware does); check.sh
- * compares it with the Rust x86_64 f32 run. Freestanding: no libc, no heap.
+ * vectors and writes every output's raw bits to host files through semihosting, as the Rust
+ * firmware does: the law (cascade_ctrl_step over meas.bin, 12 little-endian words per step and
+ * DG, c-target-out.bin) and the DG unit (cascade_unit_step: law, front end, line drop, double
+ * loop over emt.bin, 13 words, c-target-emt-out.bin); check.sh compares them with the Rust
+ * x86_64 f32 runs. Freestanding: no libc, no heap.
  *
- * Exit status: 0 ok; 2 an init failed; 3 a step failed; 5 the output file failed; 99 a fault.
+ * Exit status: 0 ok; 2 an init failed; 3 a step failed; 5 an output file failed; 99 a fault.
  *
  * Build: arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2
- *   -ffreestanding -nostdlib -DCV_MEAS_FILE='"…/meas.bin"' -I… -T firmware/link.x … -lgcc
+ *   -ffreestanding -nostdlib -DCV_MEAS_FILE='"…/meas.bin"' -DCV_EMT_FILE='"…/emt.bin"' -I…
+ *   -T firmware/link.x … -lgcc
  * (the linker script is the Rust firmware's: same memory map and section names). */
 #include <stddef.h>
 #include <stdint.h>
@@ -27,6 +30,18 @@ __asm__(".section .rodata.cv_meas,\"a\",%progbits\n"
         ".text\n");
 extern const float cv_meas[];
 extern const char cv_meas_end[];
+
+/* The EMT samples (f32 v_o, i_f, i_o per step and DG). */
+__asm__(".section .rodata.cv_emt,\"a\",%progbits\n"
+        ".balign 4\n"
+        ".global cv_emt\n"
+        "cv_emt:\n"
+        ".incbin \"" CV_EMT_FILE "\"\n"
+        ".global cv_emt_end\n"
+        "cv_emt_end:\n"
+        ".text\n");
+extern const float cv_emt[];
+extern const char cv_emt_end[];
 
 /* --- semihosting ----------------------------------------------------------------------- */
 static int sh_call(int op, const void *block)
@@ -127,7 +142,8 @@ __attribute__((used, section(".vector_table.exceptions"))) void (*const CASCADE_
 /* --- the test ---------------------------------------------------------------------------- */
 static float i_a[CV_K], g_w[CV_N_DG * CV_K], g_sum_w[CV_K];
 static cascade_ctrl ctrl[CV_N_DG]; /* .bss: all zero, as the ABI asks */
-static uint32_t buf[1200];         /* 100 records */
+static cascade_unit unit[CV_N_DG];
+static uint32_t buf[1300];         /* 100 records of 13 words (or 108 of 12) */
 
 /* Not inlined: one call site of cascade_ctrl_step for the instruction-counting plugin. */
 __attribute__((noinline)) static int step_one(cascade_ctrl *c, const float *m, cascade_out *o)
@@ -135,6 +151,67 @@ __attribute__((noinline)) static int step_one(cascade_ctrl *c, const float *m, c
     int r = cascade_ctrl_step(c, m[0], m[1], m[2], o);
     __asm__ volatile("" ::: "memory"); /* keeps the call a call (no tail call) */
     return r;
+}
+
+/* The same for cascade_unit_step. */
+__attribute__((noinline)) static int step_unit_one(cascade_ctrl *c, cascade_unit *u,
+                                                   const float *x, cascade_out *o, float *cmd)
+{
+    int r = cascade_unit_step(c, u, x[0], x[1], x[2], o, cmd);
+    __asm__ volatile("" ::: "memory");
+    return r;
+}
+
+static inline cascade_inner_gains gains_of(void)
+{
+    cascade_inner_gains g;
+    g.kp_v_a_per_v = f_of(CV_INNER_GAINS[0]);
+    g.kr_v_a_per_vs = f_of(CV_INNER_GAINS[1]);
+    g.w_r_rad_s = f_of(CV_INNER_GAINS[2]);
+    g.kp_i_v_per_a = f_of(CV_INNER_GAINS[3]);
+    g.k_ff_i = f_of(CV_INNER_GAINS[4]);
+    g.k_ff_v = f_of(CV_INNER_GAINS[5]);
+    g.u_max_v = f_of(CV_INNER_GAINS[6]);
+    return g;
+}
+
+/* The DG unit over the EMT vector, fresh controllers. */
+static int run_unit(void)
+{
+    const cascade_inner_gains g = gains_of();
+    for (int d = 0; d < CV_N_DG; d++) {
+        cascade_params p = params_of(d);
+        if (cascade_ctrl_init(&ctrl[d], &p, i_a, g_w, g_sum_w, CV_K, CV_N_DG, f_of(CV_DT_S)) !=
+                CASCADE_OK ||
+            cascade_unit_init(&unit[d], &g, f_of(CV_LINE_DROP[d][0]), f_of(CV_LINE_DROP[d][1]),
+                              f_of(CV_DT_S)) != CASCADE_OK) {
+            return 2;
+        }
+    }
+    int h = sh_open("c-target-emt-out.bin", 5); /* "wb" */
+    if (h < 0) {
+        return 5;
+    }
+    size_t records = (size_t)(cv_emt_end - (const char *)cv_emt) / 12, used = 0;
+    int ok = records == (size_t)CV_N_STEPS * CV_N_DG;
+    for (size_t r = 0; r < records; r++) {
+        cascade_out o;
+        float cmd;
+        if (step_unit_one(&ctrl[r % CV_N_DG], &unit[r % CV_N_DG], &cv_emt[3 * r], &o, &cmd) !=
+            CASCADE_OK) {
+            return 3;
+        }
+        __builtin_memcpy(&buf[used], &o, sizeof o); /* field order = record order */
+        __builtin_memcpy(&buf[used + sizeof o / 4], &cmd, sizeof cmd);
+        used += CV_EMT_WORDS;
+        if (used + CV_EMT_WORDS > sizeof buf / sizeof buf[0] || r + 1 == records) {
+            ok &= sh_write(h, buf, 4 * used) == 0;
+            used = 0;
+        }
+    }
+    sh_close(h);
+    sh_puts(ok ? "c-target: EMT vector done\n" : "c-target: EMT output write failed\n");
+    return ok ? 0 : 5;
 }
 
 int c_main(void)
@@ -160,12 +237,12 @@ int c_main(void)
         }
         __builtin_memcpy(&buf[used], &o, sizeof o); /* field order = record order */
         used += sizeof o / 4;
-        if (used == sizeof buf / sizeof buf[0] || r + 1 == records) {
+        if (used + CV_WORDS > sizeof buf / sizeof buf[0] || r + 1 == records) {
             ok &= sh_write(h, buf, 4 * used) == 0;
             used = 0;
         }
     }
     sh_close(h);
     sh_puts(ok ? "c-target: vector done\n" : "c-target: output write failed\n");
-    return ok ? 0 : 5;
+    return ok ? run_unit() : 5;
 }

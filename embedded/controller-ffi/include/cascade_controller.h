@@ -16,6 +16,14 @@
  *  - Calls on one cascade_ctrl must not overlap (one controller per DG, no locking).
  *  - Every pointer is checked for NULL and alignment; no call panics, allocates or blocks.
  *  - Units are SI and in the names: A RMS, W, var, V RMS, Hz, rad/s, turns (1 turn = 2π rad).
+ *
+ * Two paths per sample (one DG, one cascade_ctrl):
+ *  - phasor-style: cascade_ctrl_step with the measured I (A RMS), P, Q;
+ *  - EMT / firmware: cascade_unit_step with the instantaneous samples v_o, i_f, i_o: the law
+ *    through its front end (SOGIs), then the line-drop compensation and the double loop
+ *    (PR voltage loop, P current loop, one-sample computation delay), whose bridge voltage
+ *    command it returns. A cascade_unit (caller-owned, all zero until cascade_unit_init
+ *    succeeded, same rules as a cascade_ctrl) holds that path's states.
  */
 #ifndef CASCADE_CONTROLLER_H
 #define CASCADE_CONTROLLER_H
@@ -40,6 +48,16 @@ extern "C" {
 #define CASCADE_ERR_INDEX (-6)    /* index is not a row of the tables (optimal scheme) */
 #define CASCADE_ERR_SIZE (-7)     /* k * n floats do not fit in memory */
 #define CASCADE_ERR_SCHEME (-8)   /* scheme is not a CASCADE_SCHEME_* value */
+/* cascade_unit_init: the value refused, by name (dt_s: CASCADE_ERR_PARAM). */
+#define CASCADE_ERR_KP_V (-9)    /* kp_v_a_per_v not finite or negative */
+#define CASCADE_ERR_KR_V (-10)   /* kr_v_a_per_vs not finite or negative (or 2 kr overflows) */
+#define CASCADE_ERR_W_R (-11)    /* w_r_rad_s not finite or negative (or w_r dt overflows) */
+#define CASCADE_ERR_KP_I (-12)   /* kp_i_v_per_a not finite or not positive */
+#define CASCADE_ERR_K_FF_I (-13) /* k_ff_i not in [0, 1] */
+#define CASCADE_ERR_K_FF_V (-14) /* k_ff_v not in [0, 1] */
+#define CASCADE_ERR_U_MAX (-15)  /* u_max_v NaN or not positive (+Inf: no limit) */
+#define CASCADE_ERR_R_LINE (-16) /* r_line_ohm not finite or negative */
+#define CASCADE_ERR_L_LINE (-17) /* l_line_h not finite or negative */
 
 /* cascade_params.scheme */
 #define CASCADE_SCHEME_OPTIMAL 0      /* phi_i = g_i(I) / sum_j g_j(I): the paper's scheme */
@@ -131,6 +149,63 @@ int cascade_ctrl_output(const cascade_ctrl *ctrl, cascade_out *out);
  * set_state: the next step replaces non-finite filter, phase and current values by zero. */
 int cascade_ctrl_get_state(const cascade_ctrl *ctrl, cascade_state *state);
 int cascade_ctrl_set_state(cascade_ctrl *ctrl, const cascade_state *state);
+
+/* --- The DG unit: EMT / firmware path --------------------------------------------------- */
+
+/* The double loop's gains (controller::InnerGains):
+ *   i_ref = kp_v e + 2 kr x1 + k_ff_i i_o,  x1 = s/(s^2 + 2 w_r s + w^2) e,  e = v_ref - v_o
+ *   u     = kp_i (i_ref - i_f) + k_ff_v v_o,  limited to +-u_max_v
+ * with the resonance at the DG's own frequency w = omega_rad_s of the law. */
+typedef struct cascade_inner_gains {
+    float kp_v_a_per_v;  /* voltage loop, proportional, A/V, >= 0 */
+    float kr_v_a_per_vs; /* voltage loop, resonant, A/(V s), >= 0 */
+    float w_r_rad_s;     /* damping of the resonance, rad/s, >= 0 (0: ideal resonator) */
+    float kp_i_v_per_a;  /* current loop, proportional, V/A, > 0 */
+    float k_ff_i;        /* feed-forward of i_o into the current reference, [0, 1] */
+    float k_ff_v;        /* feed-forward of v_o into the bridge command, [0, 1] */
+    float u_max_v;       /* bridge voltage limit, V peak, > 0; INFINITY: no limit */
+} cascade_inner_gains;
+
+/* The unit's whole state: save and restore it with cascade_unit_get/set_state. */
+typedef struct cascade_unit_state {
+    float x1_vs;        /* resonator states, V s */
+    float x2_vs;
+    float u_next_v;     /* command computed at the last sample, applied over the next, V */
+    uint32_t saturated; /* 1: the last command hit +-u_max_v (the resonator held) */
+    float v_alpha_v;    /* front end: output voltage SOGI (signal, 90-degree-lagging copy), V */
+    float v_beta_v;
+    float i_alpha_a;    /* front end: output current SOGI, A */
+    float i_beta_a;
+} cascade_unit_state;
+
+/* Opaque storage for one DG unit (all zero until cascade_unit_init succeeded). */
+#define CASCADE_UNIT_SIZE 128
+typedef struct cascade_unit {
+    uint64_t opaque[CASCADE_UNIT_SIZE / 8];
+} cascade_unit;
+
+/* Sets up *unit: the double loop's gains *gains, the DG's own line (r_line_ohm, l_line_h;
+ * both 0: no line-drop compensation) and the sample period dt_s (s), the same as the
+ * cascade_ctrl's. States start at zero: the first step's bridge command is 0. On failure *unit
+ * is left not set up and the code names the refused value (CASCADE_ERR_KP_V ...
+ * CASCADE_ERR_L_LINE; CASCADE_ERR_PARAM for dt_s). */
+int cascade_unit_init(cascade_unit *unit, const cascade_inner_gains *gains, float r_line_ohm,
+                      float l_line_h, float dt_s);
+
+/* One sample, taken at the same instant: the DG's output voltage v_o_v (V), filter inductor
+ * current i_f_a (A) and output current i_o_a (A; in the string, the string current). The law
+ * in *ctrl steps with v_o and i_o through the front end, the unit adds the line's drop to its
+ * reference and runs the double loop. The law's outputs go to *out, the bridge voltage to
+ * apply over the present sample (V; computed at the last sample: the one-sample computation
+ * delay) to *u_v. Any input values, NaN and Inf included, give finite outputs.
+ * CASCADE_ERR_PARAM (nothing changes) if unit and ctrl have different sample periods. */
+int cascade_unit_step(cascade_ctrl *ctrl, cascade_unit *unit, float v_o_v, float i_f_a,
+                      float i_o_a, cascade_out *out, float *u_v);
+
+/* Copies the unit's whole state out (save) / replaces it (restore). Any values are accepted by
+ * set_state: non-finite values become 0 and u_next_v is limited to +-u_max_v. */
+int cascade_unit_get_state(const cascade_unit *unit, cascade_unit_state *state);
+int cascade_unit_set_state(cascade_unit *unit, const cascade_unit_state *state);
 
 #ifdef __cplusplus
 }

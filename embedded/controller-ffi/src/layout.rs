@@ -28,6 +28,12 @@ ctype! {
     *mut CascadeState => "cascade_state *",
     *const CascadeState => "const cascade_state *",
     *const f32 => "const float *",
+    *mut f32 => "float *",
+    *mut CascadeUnit => "cascade_unit *",
+    *const CascadeUnit => "const cascade_unit *",
+    *const CascadeInnerGains => "const cascade_inner_gains *",
+    *mut CascadeUnitState => "cascade_unit_state *",
+    *const CascadeUnitState => "const cascade_unit_state *",
 }
 
 /// `R (*)(A, B, ...)` from a function's type: the signature is taken from the Rust item, not
@@ -144,6 +150,26 @@ pub fn c_layout() -> String {
             flags
         ]
     );
+    layout!(
+        o,
+        CascadeInnerGains,
+        "cascade_inner_gains",
+        [
+            kp_v_a_per_v,
+            kr_v_a_per_vs,
+            w_r_rad_s,
+            kp_i_v_per_a,
+            k_ff_i,
+            k_ff_v,
+            u_max_v
+        ]
+    );
+    layout!(
+        o,
+        CascadeUnitState,
+        "cascade_unit_state",
+        [x1_vs, x2_vs, u_next_v, saturated, v_alpha_v, v_beta_v, i_alpha_a, i_beta_a]
+    );
     writeln!(
         o,
         "#define RUST_SIZEOF_cascade_ctrl {}",
@@ -154,6 +180,18 @@ pub fn c_layout() -> String {
         o,
         "#define RUST_ALIGNOF_cascade_ctrl {}",
         align_of::<CascadeCtrl>()
+    )
+    .unwrap();
+    writeln!(
+        o,
+        "#define RUST_SIZEOF_cascade_unit {}",
+        size_of::<CascadeUnit>()
+    )
+    .unwrap();
+    writeln!(
+        o,
+        "#define RUST_ALIGNOF_cascade_unit {}",
+        align_of::<CascadeUnit>()
     )
     .unwrap();
     let consts: &[(&str, i64)] = &[
@@ -168,6 +206,16 @@ pub fn c_layout() -> String {
         ("CASCADE_ERR_INDEX", CASCADE_ERR_INDEX as i64),
         ("CASCADE_ERR_SIZE", CASCADE_ERR_SIZE as i64),
         ("CASCADE_ERR_SCHEME", CASCADE_ERR_SCHEME as i64),
+        ("CASCADE_ERR_KP_V", CASCADE_ERR_KP_V as i64),
+        ("CASCADE_ERR_KR_V", CASCADE_ERR_KR_V as i64),
+        ("CASCADE_ERR_W_R", CASCADE_ERR_W_R as i64),
+        ("CASCADE_ERR_KP_I", CASCADE_ERR_KP_I as i64),
+        ("CASCADE_ERR_K_FF_I", CASCADE_ERR_K_FF_I as i64),
+        ("CASCADE_ERR_K_FF_V", CASCADE_ERR_K_FF_V as i64),
+        ("CASCADE_ERR_U_MAX", CASCADE_ERR_U_MAX as i64),
+        ("CASCADE_ERR_R_LINE", CASCADE_ERR_R_LINE as i64),
+        ("CASCADE_ERR_L_LINE", CASCADE_ERR_L_LINE as i64),
+        ("CASCADE_UNIT_SIZE", CASCADE_UNIT_SIZE as i64),
         ("CASCADE_SCHEME_OPTIMAL", CASCADE_SCHEME_OPTIMAL as i64),
         (
             "CASCADE_SCHEME_PROPORTIONAL",
@@ -224,6 +272,22 @@ pub fn c_layout() -> String {
             "cascade_ctrl_set_state",
             sig(cascade_ctrl_set_state as unsafe extern "C" fn(_, _) -> _),
         ),
+        (
+            "cascade_unit_init",
+            sig(cascade_unit_init as unsafe extern "C" fn(_, _, _, _, _) -> _),
+        ),
+        (
+            "cascade_unit_step",
+            sig(cascade_unit_step as unsafe extern "C" fn(_, _, _, _, _, _, _) -> _),
+        ),
+        (
+            "cascade_unit_get_state",
+            sig(cascade_unit_get_state as unsafe extern "C" fn(_, _) -> _),
+        ),
+        (
+            "cascade_unit_set_state",
+            sig(cascade_unit_set_state as unsafe extern "C" fn(_, _) -> _),
+        ),
     ];
     for (name, t) in fns {
         writeln!(o, "#define RUST_TYPEOF_{name} {t}").unwrap();
@@ -251,6 +315,10 @@ fn layout() {
     assert_eq!(size_of::<CascadeParams>(), 52);
     assert_eq!(size_of::<CascadeState>(), 40);
     assert_eq!(size_of::<CascadeOut>(), 48);
+    assert_eq!(size_of::<CascadeInnerGains>(), 28);
+    assert_eq!(size_of::<CascadeUnitState>(), 32);
+    assert_eq!(size_of::<CascadeUnit>(), CASCADE_UNIT_SIZE);
+    assert_eq!(align_of::<CascadeUnit>(), 8);
 }
 
 /// Drives the functions the way C does (raw pointers) over the paper-like tables.

@@ -1,16 +1,20 @@
 //! C ABI of the controller core (`controller`) for firmware written in C: one DG's control
-//! law in `f32`, no heap, no global state. The header is `include/cascade_controller.h`;
+//! law in `f32`, no heap, no global state; and (module `unit`) the DG unit of the EMT/firmware
+//! path: the law fed with instantaneous samples through its front end, the line-drop
+//! compensation and the double loop. The header is `include/cascade_controller.h`;
 //! `embedded/check.sh` checks it against this file (struct sizes, field offsets,
 //! constants and every function's type, as printed by the `layout` test below) and drives
 //! the functions from C against the Rust run bit for bit.
 //!
 //! Contract (also in the header):
-//! * A `cascade_ctrl` is caller-owned storage (static, stack, anything). Before
-//!   `cascade_ctrl_init` succeeded on it, it must be all zero (e.g. `= {0}` or static), so
-//!   that the other functions can tell it is not set up (`CASCADE_ERR_NOT_INIT`).
+//! * A `cascade_ctrl` (and a `cascade_unit`) is caller-owned storage (static, stack,
+//!   anything). Before `cascade_ctrl_init` (`cascade_unit_init`) succeeded on it, it must be
+//!   all zero (e.g. `= {0}` or static), so that the other functions can tell it is not set up
+//!   (`CASCADE_ERR_NOT_INIT`).
 //! * The three tables passed to `cascade_ctrl_init` are borrowed, not copied: they must stay
 //!   valid and unchanged for as long as the controller is used (typically `const` in flash).
-//! * Calls on one `cascade_ctrl` must not overlap (no locking; one controller per DG).
+//! * Calls on one `cascade_ctrl` or `cascade_unit` must not overlap (no locking; one
+//!   controller and one unit per DG).
 //! * Every pointer is checked for NULL and alignment; no function panics or allocates.
 
 #![cfg_attr(not(test), no_std)]
@@ -476,6 +480,9 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
     // SAFETY: never executes in a linked program (the symbol does not exist).
     unsafe { cascade_controller_has_a_reachable_panic() }
 }
+
+mod unit;
+pub use unit::*;
 
 #[cfg(test)]
 mod layout;
