@@ -6,8 +6,9 @@
 //! `R_d` = 3.3 Ω, the DGs' lines) in the EMT string of crate `network` (`network::emt::Emt`,
 //! trapezoidal, substeps of ≤ 5 µs) with the series R–L loads of Case 1
 //! (`cascade_testkit::CASE1_LOADS`, drawn at V_PCC and the nominal frequency), each DG running
-//! `DgLaw::step_instantaneous` then `DgUnit::emt` with the gains [`GAINS`] and its own line's
-//! compensation, one sample of 1/12 800 s per step. The bridge voltage each DG commands is held
+//! `DgLaw::step_instantaneous` then `DgUnit::emt` with the gains of [`gains`] (the design
+//! procedure `design::inner` for Table 1 at 12.8 kHz) and its own line's compensation, one
+//! sample of 1/12 800 s per step. The bridge voltage each DG commands is held
 //! over the next sample. Recorded per sample and DG: the samples the DG takes, `v_o`, `i_f`,
 //! `i_o` (= the string current).
 //!
@@ -19,27 +20,40 @@
 use cascade_testkit::CASE1_LOADS;
 use controller::{
     Curves, DgLaw, DgUnit, FrontEndState, InnerGains, InnerLoop, InnerSamples, InnerState,
-    LineDrop, Output, Real, SAMPLE_PERIOD_S,
+    LineDrop, Output, Real, SAMPLE_PERIOD_S, SAMPLE_RATE_HZ,
 };
+use design::inner::{self, InnerSpec, LcFilter};
 use network::emt::Emt;
 use network::{Branch, Circuit, Load};
 
 use crate::case::Case;
 use crate::record::{f32_words, WORDS};
 
-/// The double loop's gains: a fixed set, stable for Table 1's filter at 12.8 kHz with the
-/// one-sample computation delay (the closed loop below settles within a few cycles after each
-/// load step). Not the output of a design procedure: `design::inner` had not landed when this
-/// was written.
-pub const GAINS: InnerGains<f64> = InnerGains {
-    kp_v_a_per_v: 0.05,
-    kr_v_a_per_vs: 20.0,
-    w_r_rad_s: 0.0,
-    kp_i_v_per_a: 6.0,
-    k_ff_i: 1.0,
-    k_ff_v: 1.0,
-    u_max_v: f64::INFINITY,
-};
+/// The double loop's gains: `design::inner::design` for the DGs' filter (Table 1 in
+/// `examples/paper.toml`: 1.5 mH, 0.4 Ω, 20 µF, 3.3 Ω) at 12.8 kHz with the default targets
+/// (`InnerSpec::default()`: current-loop phase margin 60°, delay 1.5 samples, bandwidth ratio
+/// 4, τ_r one cycle, w_r = 0, feed-forwards 1, no limit). One set for all DGs (the firmware's
+/// vector carries one), so the DGs' filters must be the same.
+pub fn gains(case: &Case) -> Result<InnerGains<f64>, String> {
+    let cfg = &case.cfg;
+    let mut filters = (0..cfg.dg.len()).map(|i| {
+        cfg.filter(i).map(|f| LcFilter {
+            l_f_h: f.l_f_h,
+            r_f_ohm: f.r_f_ohm,
+            c_f_f: f.c_f_f,
+            r_d_ohm: f.r_d_ohm,
+        })
+    });
+    let first = filters.next().ok_or("no DG")?.map_err(|e| e.to_string())?;
+    for f in filters {
+        if f.map_err(|e| e.to_string())? != first {
+            return Err("the DGs' LC filters differ: the EMT vector has one set of gains".into());
+        }
+    }
+    let d = inner::design(&first, SAMPLE_RATE_HZ, &InnerSpec::default())
+        .map_err(|e| format!("design::inner: {e}"))?;
+    Ok(d.gains)
+}
 
 /// The EMT string's largest internal step, s (the native simulation's default).
 const H_MAX_S: f64 = 5e-6;
@@ -51,6 +65,8 @@ pub type Replay = Vec<Vec<(Output<f64>, f64)>>;
 pub const EMT_WORDS: usize = WORDS + 1;
 
 pub struct EmtCase {
+    /// The double loop's gains ([`gains`]).
+    pub gains: InnerGains<f64>,
     /// Per DG, per sample: what the DG samples at `t_k` (f64, as recorded).
     pub samples: Vec<Vec<InnerSamples<f64>>>,
     /// Per DG: its line-drop compensation (its own line).
@@ -84,6 +100,7 @@ impl EmtCase {
         let cfg = &case.cfg;
         let n = case.n_dg();
         let dt = SAMPLE_PERIOD_S;
+        let gains = gains(case)?;
         let mut branches = Vec::with_capacity(n);
         let mut line = Vec::with_capacity(n);
         for (i, d) in cfg.dg.iter().enumerate() {
@@ -114,7 +131,7 @@ impl EmtCase {
                     r_ohm: c(l.r_ohm),
                     l_h: c(l.l_h),
                 };
-                Dg::new(case, i, &curves, l)
+                Dg::new(case, i, &curves, l, &gains)
             })
             .collect::<Result<_, _>>()?;
         let (v_pcc, omega) = (cfg.grid.v_pcc_v, std::f64::consts::TAU * cfg.f_nom_hz());
@@ -150,6 +167,7 @@ impl EmtCase {
             }
         }
         Ok(EmtCase {
+            gains,
             samples,
             line,
             u_closed,
@@ -170,7 +188,7 @@ impl EmtCase {
                 r_ohm: c(self.line[i].r_ohm),
                 l_h: c(self.line[i].l_h),
             };
-            let mut dg = Dg::<R>::new(case, i, &curves, line)?;
+            let mut dg = Dg::<R>::new(case, i, &curves, line, &self.gains)?;
             res.push(
                 seq.iter()
                     .map(|s| {
@@ -252,10 +270,16 @@ struct Dg<R> {
 }
 
 impl<R: Real> Dg<R> {
-    fn new(case: &Case, i: usize, curves: &Curves<R>, line: LineDrop<R>) -> Result<Dg<R>, String> {
+    fn new(
+        case: &Case,
+        i: usize,
+        curves: &Curves<R>,
+        line: LineDrop<R>,
+        gains: &InnerGains<f64>,
+    ) -> Result<Dg<R>, String> {
         let law = DgLaw::new(case.cfg.params(i, false).convert::<R>(), dt::<R>())
             .map_err(|e| format!("{e:?}"))?;
-        let inner = InnerLoop::new(GAINS.convert::<R>(), dt::<R>()).map_err(|e| e.0.to_string())?;
+        let inner = InnerLoop::new(gains.convert::<R>(), dt::<R>()).map_err(|e| e.0.to_string())?;
         Ok(Dg {
             law,
             st: law.initial_state(curves, R::ZERO),

@@ -11,7 +11,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::case::Case;
-use crate::emt::{EmtCase, EMT_WORDS, GAINS};
+use crate::emt::{EmtCase, EMT_WORDS};
 use crate::list;
 use crate::params::{gain_floats, line_floats, param_floats};
 use crate::record::WORDS;
@@ -52,7 +52,7 @@ pub fn gen(dir: &Path, case: &Case) -> Result<(), String> {
             ));
         }
     }
-    let gains: InnerGains<f32> = GAINS.convert();
+    let gains: InnerGains<f32> = emt.gains.convert();
     let lines: Vec<LineDrop<f32>> = emt
         .line
         .iter()
@@ -269,6 +269,20 @@ pub fn gen(dir: &Path, case: &Case) -> Result<(), String> {
         case.n_steps(),
         case.t_end,
         meas.len()
+    );
+    let g = &emt.gains;
+    eprintln!(
+        "embedded: EMT vector: double-loop gains from design::inner (the DGs' filter, \
+         12.8 kHz, default targets): kp_v {} A/V, kr {} A/(V s), w_r {} rad/s, kp_i {} V/A, \
+         k_ff_i {}, k_ff_v {}, u_max {} V (as f32: {})",
+        g.kp_v_a_per_v,
+        g.kr_v_a_per_vs,
+        g.w_r_rad_s,
+        g.kp_i_v_per_a,
+        g.k_ff_i,
+        g.k_ff_v,
+        g.u_max_v,
+        list(&gain_floats(&gains), |x| lit(*x))
     );
     eprintln!(
         "embedded: EMT vector (law + front end + line drop + double loop): {} steps x {n} DGs of \
