@@ -225,11 +225,13 @@ impl EmtCase {
     }
 
     /// How the closed loop's double loop tracks its reference (the law's `v_ref` plus the line's
-    /// drop), per DG: the worst `|v_o − v_ref|` (V) at the same sample over the 20 ms before
-    /// each load change and the end (steady state: the resonator removes the error at `ω_i`,
-    /// the computation delay included), and over the 20 ms after each load change (the
-    /// transient).
-    pub fn tracking(&self) -> Vec<(f64, f64)> {
+    /// drop), per DG, with the error `|v_o − v_ref|` at the same sample (V):
+    /// * `steady`: its worst over the 20 ms before each load change and the end (the resonator
+    ///   removes the error at `ω_i`, the computation delay included);
+    /// * `peak`: its worst after the load changes (at 1 s and 2 s);
+    /// * `settle_ms`: the longest time after a load change until it stays below 1 % of the
+    ///   reference's peak in that load's interval.
+    pub fn tracking(&self) -> Vec<Tracking> {
         let dt = SAMPLE_PERIOD_S;
         let steps = self.samples.first().map_or(0, |s| s.len());
         let changes: Vec<usize> = CASE1_LOADS
@@ -243,21 +245,37 @@ impl EmtCase {
             .map(|i| {
                 let err = |k: usize| (self.samples[i][k].v_o_v - self.v_ref[i][k]).abs();
                 let worst = |r: std::ops::Range<usize>| r.map(err).fold(0.0, f64::max);
-                let steady = changes
-                    .iter()
-                    .skip(1)
-                    .map(|&e| worst(e.saturating_sub(win)..e))
-                    .fold(0.0, f64::max);
-                let transient = changes
-                    .iter()
-                    .skip(1)
-                    .filter(|&&e| e < steps)
-                    .map(|&e| worst(e..(e + win).min(steps)))
-                    .fold(0.0, f64::max);
-                (steady, transient)
+                let mut t = Tracking {
+                    steady_v: 0.0,
+                    peak_v: 0.0,
+                    settle_ms: 0.0,
+                };
+                for w in changes.windows(2) {
+                    let (from, to) = (w[0], w[1]);
+                    t.steady_v = t.steady_v.max(worst(to.saturating_sub(win)..to));
+                    if from == 0 {
+                        continue; // the start from rest is not a load change
+                    }
+                    t.peak_v = t.peak_v.max(worst(from..to));
+                    let limit = 0.01
+                        * (from..to)
+                            .map(|k| self.v_ref[i][k].abs())
+                            .fold(0.0, f64::max);
+                    let last = (from..to).rev().find(|&k| err(k) > limit);
+                    let settle = last.map_or(0, |k| k + 1 - from) as f64 * dt * 1e3;
+                    t.settle_ms = t.settle_ms.max(settle);
+                }
+                t
             })
             .collect()
     }
+}
+
+/// See [`EmtCase::tracking`].
+pub struct Tracking {
+    pub steady_v: f64,
+    pub peak_v: f64,
+    pub settle_ms: f64,
 }
 
 /// One DG's law, front end, unit and their states.

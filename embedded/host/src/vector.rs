@@ -287,12 +287,14 @@ pub fn gen(dir: &Path, case: &Case) -> Result<(), String> {
     eprintln!(
         "embedded: EMT vector (law + front end + line drop + double loop): {} steps x {n} DGs of \
          (v_o, i_f, i_o) from the f64 closed loop with Table 1's LC filters and Case 1's loads, \
-         {} bytes; worst |v_o - (v_ref + line drop)| per DG over the 20 ms before each load \
-         change and the end: {}; over the 20 ms after each load change: {}",
+         {} bytes; tracking of v_ref + line drop per DG: worst |v_o - v_ref| over the 20 ms \
+         before each load change and the end {}; after the load changes at 1 and 2 s: peak {}, \
+         within 1 % of the reference's peak after {}",
         case.n_steps(),
         samples.len(),
-        list(&emt.tracking(), |e| format!("{:.1e} V", e.0)),
-        list(&emt.tracking(), |e| format!("{:.2} V", e.1))
+        list(&emt.tracking(), |e| format!("{:.1e} V", e.steady_v)),
+        list(&emt.tracking(), |e| format!("{:.2} V", e.peak_v)),
+        list(&emt.tracking(), |e| format!("{:.0} ms", e.settle_ms))
     );
     // The same closed loop with f32 controllers: what the replay's open-loop gap means in the
     // loop.
@@ -315,7 +317,7 @@ pub fn gen(dir: &Path, case: &Case) -> Result<(), String> {
          of the command u {:.1e} V; worst |v_o - (v_ref + line drop)| before each load change: {}",
         gap(&v_o(&f32_loop), &v_o(&emt)),
         gap(&f32_loop.u_closed, &emt.u_closed),
-        list(&f32_loop.tracking(), |e| format!("{:.1e} V", e.0))
+        list(&f32_loop.tracking(), |e| format!("{:.1e} V", e.steady_v))
     );
     Ok(())
 }
