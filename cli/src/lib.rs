@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 pub mod bench;
+pub mod claims;
 pub mod cosim;
 pub mod plots;
 pub mod replay;

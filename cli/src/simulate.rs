@@ -148,6 +148,9 @@ pub fn tagc_figure(
 /// `examples/paper.toml` and `examples/paper-case1.toml`).
 pub const PAPER_CONFIG: &str = include_str!("../../examples/paper.toml");
 pub const PAPER_CASE1: &str = include_str!("../../examples/paper-case1.toml");
+/// The paper's prototype (Section 7, Table 2) and its load steps.
+pub const PAPER_EXPERIMENT: &str = include_str!("../../examples/paper-experiment.toml");
+pub const PAPER_EXPERIMENT_CASE: &str = include_str!("../../examples/paper-experiment-case.toml");
 
 /// `cascade-fmu demo`: the FMUs, Case 1 in both fidelities, Case 2 (TAGC against
 /// proportional sharing), and a long Case 1 that shows the synchronisation time.
@@ -166,6 +169,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
             .join(", ")
     );
     let plant = Plant::new(cfg)?;
+    let mut case1 = Vec::new();
     for fid in [Fidelity::Phasor, Fidelity::Emt] {
         let opt = run(&plant, &sc, SchemeKind::Optimal, fid)?;
         let prop = run(&plant, &sc, SchemeKind::Proportional, fid)?;
@@ -205,6 +209,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
             );
         }
         say!("  figures: fig5, fig6, fig7 and {f8}");
+        case1.push((opt, prop));
     }
     // With the paper's h the phase mode needs tens of seconds: show it.
     let long = Scenario::from_toml_str(
@@ -258,6 +263,57 @@ pub fn demo(out: &Path) -> Result<(), String> {
     say!(
         "  the h trade-off and the phase-rate term: {}/tradeoff.json",
         dir.display()
+    );
+
+    // The paper's claims: Case 1 with the line-drop compensation, the experiment (Table 2),
+    // and the root loci of the configuration as it is (both models).
+    let mut ldc_cfg = plant.cfg.clone();
+    ldc_cfg.grid.line_drop_compensation = true;
+    let ldc = Plant::new(ldc_cfg)?;
+    let xcfg = design::Config::from_toml_str(PAPER_EXPERIMENT).map_err(|e| e.to_string())?;
+    let xsc = Scenario::from_toml_str(PAPER_EXPERIMENT_CASE).map_err(|e| e.to_string())?;
+    let xplant = Plant::new(xcfg)?;
+    let mut extra = Vec::new();
+    for (name, p, scn) in [
+        ("case1-line-drop", &ldc, &sc),
+        ("experiment", &xplant, &xsc),
+    ] {
+        for fid in [Fidelity::Phasor, Fidelity::Emt] {
+            let r = run(p, scn, SchemeKind::Optimal, fid)?;
+            let dir = out.join(format!("{name}-{}", fid.name()));
+            write_run(&dir, p, scn, &r, SchemeKind::Optimal, fid)?;
+            extra.push(r);
+        }
+    }
+    let sweep = |kind: &str, model: &str| {
+        stability::stability_command(&plant.cfg, kind, None, None, 13, model, "optimal", false)
+            .map_err(|e| e.to_string())
+    };
+    let (lp, lf, wp, wf) = (
+        sweep("load", "paper")?,
+        sweep("load", "full")?,
+        sweep("wc", "paper")?,
+        sweep("wc", "full")?,
+    );
+    let ev = crate::claims::Evidence {
+        cfg: &plant.cfg,
+        phasor: (&case1[0].0, &case1[0].1),
+        emt: (&case1[1].0, &case1[1].1),
+        line_drop: (&extra[0], &extra[1]),
+        experiment: (&extra[2], &extra[3]),
+        experiment_cfg: &xplant.cfg,
+        load_paper: &lp,
+        load_full: &lf,
+        wc_paper: &wp,
+        wc_full: &wf,
+    };
+    let claims = crate::claims::claims(&ev);
+    let page = out.join("paper-claims.md");
+    cascade_package::fmu::write_atomically(&page, crate::claims::to_markdown(&claims).as_bytes())?;
+    say!(
+        "\nThe paper's claims ({}; the same as docs/paper-claims.md):\n{}",
+        page.display(),
+        crate::claims::to_text(&claims).trim_end()
     );
 
     // The same Case 1 with ideal inner voltage loops: the filters leave the string, and DGs
