@@ -76,6 +76,45 @@ fn bad_configurations_write_nothing() {
             good.replace("f_max_hz = 51.0", "f_max_hz = 49.2"),
             "grid.h_hz_per_pu",
         ),
+        // The DG model and its inner loops (docs/design.md §3.5): an unknown model, gains
+        // whose closed loop is unstable, gains that are not finite, the older key with the
+        // new one.
+        (
+            good.replacen("[[dg]]", "dg_model = \"pr\"\n\n[[dg]]", 1),
+            "grid.dg_model",
+        ),
+        (
+            good.replacen(
+                "[[dg]]",
+                "dg_model = \"double-loop\"\n[grid.inner]\nkp_v_a_per_v = 0.045\nkr_v_a_per_vs = 11.9\nkp_i_v_per_a = 40.0\n\n[[dg]]",
+                1,
+            ),
+            "grid.inner: dg[0] (DG1): kp_i_v_per_a = 40",
+        ),
+        (
+            good.replacen(
+                "[[dg]]",
+                "dg_model = \"double-loop\"\n[grid.inner]\nkp_v_a_per_v = 0.045\nkr_v_a_per_vs = nan\nkp_i_v_per_a = 7.4\n\n[[dg]]",
+                1,
+            ),
+            "kr_v_a_per_vs",
+        ),
+        (
+            good.replacen(
+                "[[dg]]",
+                "dg_model = \"double-loop\"\n[grid.inner]\nk_ff_v = 1.5\n\n[[dg]]",
+                1,
+            ),
+            "k_ff_v",
+        ),
+        (
+            good.replacen(
+                "[[dg]]",
+                "dg_model = \"ideal\"\ninner_voltage_loop = true\n\n[[dg]]",
+                1,
+            ),
+            "grid.inner_voltage_loop",
+        ),
     ];
     for (k, (text, key)) in cases.iter().enumerate() {
         let cfg = dir.path().join(format!("bad{k}.toml"));
