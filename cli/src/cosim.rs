@@ -22,11 +22,22 @@ pub fn system(
     scheme: SchemeKind,
 ) -> Result<System, String> {
     let e = |x: &dyn std::fmt::Display| x.to_string();
+    // The native loop's refusal of a step its DGs cannot run at, before anything is opened.
+    plant.check_step(fid, sc.run.dt_s)?;
     let ctrl = Fmu::open(dir.join("DgController.fmu")).map_err(|x| e(&x))?;
     let net = Fmu::open(dir.join("CascadedNetwork.fmu")).map_err(|x| e(&x))?;
     let mut sys = System::new().with_algorithm(Algorithm::GaussSeidel);
     let n = plant.n();
     let fid_code = if fid == Fidelity::Emt { 2 } else { 1 };
+    // Each controller's fidelity: the network's, and in EMT 3 for a DG with a double loop.
+    let dg_codes: Vec<i32> = plant
+        .units
+        .iter()
+        .map(|u| match (fid, u.inner.is_some()) {
+            (Fidelity::Emt, true) => 3,
+            _ => fid_code,
+        })
+        .collect();
     let sch = if scheme == SchemeKind::Proportional {
         2
     } else {
@@ -38,8 +49,30 @@ pub fn system(
         sys.add(&name, inst).map_err(|x| e(&x))?;
         sys.set_start(&format!("{name}.dg_index"), k as i32)
             .map_err(|x| e(&x))?;
-        sys.set_start(&format!("{name}.fidelity"), fid_code)
+        sys.set_start(&format!("{name}.fidelity"), dg_codes[k - 1])
             .map_err(|x| e(&x))?;
+        // The DG's unit (`sim::Plant::new`): its line-drop compensation, its double loop's
+        // gains (otherwise the FMU's start values, which nothing runs).
+        let u = &plant.units[k - 1];
+        let mut reals = vec![
+            ("R_line_comp", u.line_drop.r_ohm),
+            ("L_line_comp", u.line_drop.l_h),
+        ];
+        if let Some(g) = &u.inner {
+            reals.extend([
+                ("kp_v", g.kp_v_a_per_v),
+                ("kr_v", g.kr_v_a_per_vs),
+                ("w_r", g.w_r_rad_s),
+                ("kp_i", g.kp_i_v_per_a),
+                ("k_ff_i", g.k_ff_i),
+                ("k_ff_v", g.k_ff_v),
+                ("u_max", g.u_max_v),
+            ]);
+        }
+        for (var, x) in reals {
+            sys.set_start(&format!("{name}.{var}"), x)
+                .map_err(|x| e(&x))?;
+        }
         sys.set_start(&format!("{name}.scheme"), sch)
             .map_err(|x| e(&x))?;
         if let Some(th) = &sc.run.theta0_turns {
@@ -57,7 +90,7 @@ pub fn system(
         .map_err(|x| e(&x))?;
     let names: Vec<String> = (1..=n).map(|k| format!("DG{k}")).collect();
     // Only what this fidelity uses crosses between the FMUs at each step.
-    for (from, to) in cascaded_network::connections_for(&names, "network", fid_code) {
+    for (from, to) in cascaded_network::connections_for(&names, "network", &dg_codes) {
         sys.connect(&from, &to).map_err(|x| e(&x))?;
     }
     // The load over each step: the scenario at the step's middle.

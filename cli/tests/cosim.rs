@@ -163,27 +163,33 @@ fn phase_rate_option_synchronises_faster_to_the_same_point() {
     }
 }
 
-/// `cascade-fmu simulate` of `scenario` with the paper's configuration into a fresh folder.
-fn simulate(scenario: &std::path::Path, fidelity: &str, engine: &str) -> tempfile::TempDir {
+/// `cascade-fmu simulate` of `scenario` with `config` into a fresh folder (the engine `fmu`
+/// runs the FMUs in `fmus`), and the run's stderr; `Err` when it failed.
+fn simulate(
+    config: &std::path::Path,
+    fmus: &std::path::Path,
+    scenario: &std::path::Path,
+    fidelity: &str,
+    engine: &str,
+) -> Result<tempfile::TempDir, String> {
     let out = tempfile::tempdir().unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_cascade-fmu"))
         .arg("simulate")
         .arg("--config")
-        .arg(common::example("paper.toml"))
+        .arg(config)
         .arg("--scenario")
         .arg(scenario)
         .args(["--fidelity", fidelity, "--engine", engine, "--fmus"])
-        .arg(common::paper_fmus())
+        .arg(fmus)
         .arg("--out")
         .arg(out.path())
         .output()
         .unwrap();
-    assert!(
-        o.status.success(),
-        "simulate {fidelity} {engine}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    out
+    if o.status.success() {
+        Ok(out)
+    } else {
+        Err(String::from_utf8_lossy(&o.stderr).into_owned())
+    }
 }
 
 /// Every file a run writes (`results.csv`, `summary.json`, the figures), by name.
@@ -201,11 +207,8 @@ fn outputs(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
     files
 }
 
-/// `simulate --engine fmu` and `--engine native` write the same files, byte for byte, over a
-/// short Case 1 with a load step, in both fidelities (EMT: with the trace recorded at every
-/// step within 40 ms of the step).
-#[test]
-fn both_engines_write_the_same_files() {
+/// A short Case 1 with a load step: 0.2 s, the load stepping up at 0.1 s.
+fn short_case1() -> tempfile::NamedTempFile {
     let mut scenario = tempfile::NamedTempFile::new().unwrap();
     std::io::Write::write_all(
         &mut scenario,
@@ -214,9 +217,25 @@ fn both_engines_write_the_same_files() {
           [[load]]\nt_start_s = 0.1\np_w = 1350.0\nq_var = 366.0\n",
     )
     .unwrap();
+    scenario
+}
+
+/// `simulate --engine fmu` and `--engine native` of `config` (FMUs in `fmus`) over `scenario`
+/// write the same files, byte for byte, in both fidelities; returns each fidelity's
+/// `results.csv`.
+fn assert_engines_agree(
+    label: &str,
+    config: &std::path::Path,
+    fmus: &std::path::Path,
+    scenario: &std::path::Path,
+) -> Vec<Vec<u8>> {
+    let mut csvs = Vec::new();
     for fidelity in ["phasor", "emt"] {
-        let native = simulate(scenario.path(), fidelity, "native");
-        let fmu = simulate(scenario.path(), fidelity, "fmu");
+        let run = |engine| {
+            simulate(config, fmus, scenario, fidelity, engine)
+                .unwrap_or_else(|e| panic!("{label}: simulate {fidelity} {engine}: {e}"))
+        };
+        let (native, fmu) = (run("native"), run("fmu"));
         let (a, b) = (outputs(native.path()), outputs(fmu.path()));
         let names: Vec<&str> = a.iter().map(|f| f.0.as_str()).collect();
         assert!(
@@ -226,13 +245,37 @@ fn both_engines_write_the_same_files() {
         assert_eq!(
             names,
             b.iter().map(|f| f.0.as_str()).collect::<Vec<_>>(),
-            "{fidelity}"
+            "{label} {fidelity}"
         );
         for ((name, x), (_, y)) in a.iter().zip(&b) {
-            assert!(x == y, "{fidelity}: {name} differs between the engines");
+            assert!(
+                x == y,
+                "{label} {fidelity}: {name} differs between the engines"
+            );
         }
+        eprintln!(
+            "{label} {fidelity}: both engines wrote the same {} files",
+            a.len()
+        );
+        csvs.push(
+            a[names.iter().position(|n| *n == "results.csv").unwrap()]
+                .1
+                .clone(),
+        );
+    }
+    csvs
+}
+
+/// `simulate --engine fmu` and `--engine native` write the same files, byte for byte, over a
+/// short Case 1 with a load step, in both fidelities (EMT: with the trace recorded at every
+/// step within 40 ms of the step).
+#[test]
+fn both_engines_write_the_same_files() {
+    let scenario = short_case1();
+    let config = common::example("paper.toml");
+    let csvs = assert_engines_agree("paper", &config, common::paper_fmus(), scenario.path());
+    for (fidelity, csv) in ["phasor", "emt"].iter().zip(&csvs) {
         // EMT: every step of [0.06, 0.14] s is recorded (steps 768..=1792 of 1/12800 s).
-        let csv = &a[names.iter().position(|n| *n == "results.csv").unwrap()].1;
         let in_window = String::from_utf8_lossy(csv)
             .lines()
             .skip(1)
@@ -240,10 +283,76 @@ fn both_engines_write_the_same_files() {
             .map(|t| (t / controller::SAMPLE_PERIOD_S).round() as u64)
             .filter(|k| (768..=1792).contains(k))
             .count();
-        if fidelity == "emt" {
+        if *fidelity == "emt" {
             assert_eq!(in_window, 1025);
         } else {
             assert!(in_window < 100, "{in_window}");
         }
     }
+}
+
+/// The DG models and the line-drop compensation through the FMUs: `simulate --engine fmu`
+/// writes the same files as `--engine native` with `dg_model = "double-loop"` (EMT: the double
+/// loop in DgController.fmu at fidelity 3, fed the network's `i_f_k`; phasor: the network's
+/// closed-loop Thevenin source), `"ideal"`, `line_drop_compensation = true`, and both.
+#[test]
+fn both_engines_agree_for_every_dg_model_and_the_line_drop_compensation() {
+    let scenario = short_case1();
+    let mut results = Vec::new();
+    for (label, lines) in [
+        ("double-loop", "dg_model = \"double-loop\""),
+        ("ideal", "dg_model = \"ideal\""),
+        ("line-drop", "line_drop_compensation = true"),
+        (
+            "double-loop + line-drop",
+            "dg_model = \"double-loop\"\nline_drop_compensation = true",
+        ),
+    ] {
+        let cfg = common::paper_config_with(lines);
+        let (_keep, fmus) = common::build_fmus(cfg.path());
+        results.push(assert_engines_agree(
+            label,
+            cfg.path(),
+            &fmus,
+            scenario.path(),
+        ));
+    }
+    // Each option changes the run (the comparison is not of the default model four times).
+    let paper = assert_engines_agree(
+        "paper",
+        &common::example("paper.toml"),
+        common::paper_fmus(),
+        scenario.path(),
+    );
+    for (i, r) in results.iter().enumerate() {
+        for f in 0..2 {
+            assert!(
+                r[f] != paper[f],
+                "option {i}, fidelity {f}: same as the default"
+            );
+        }
+    }
+}
+
+/// A double loop in EMT fidelity runs at its sample period: a run at another step is refused
+/// before it starts, with the same message by both engines.
+#[test]
+fn both_engines_refuse_a_double_loop_off_its_sample_period() {
+    let cfg = common::paper_config_with("dg_model = \"double-loop\"");
+    let (_keep, fmus) = common::build_fmus(cfg.path());
+    let mut scenario = tempfile::NamedTempFile::new().unwrap();
+    std::io::Write::write_all(
+        &mut scenario,
+        b"[run]\nt_end_s = 0.01\ndt_s = 1e-4\n[[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n",
+    )
+    .unwrap();
+    let native = simulate(cfg.path(), &fmus, scenario.path(), "emt", "native").unwrap_err();
+    let fmu = simulate(cfg.path(), &fmus, scenario.path(), "emt", "fmu").unwrap_err();
+    assert!(
+        native.contains("run.dt_s must be 0.000078125 s"),
+        "{native}"
+    );
+    assert_eq!(native, fmu);
+    // The phasor fidelity runs at any step.
+    simulate(cfg.path(), &fmus, scenario.path(), "phasor", "fmu").unwrap();
 }

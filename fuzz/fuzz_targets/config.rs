@@ -36,14 +36,18 @@ fn config(text: &str) {
             one_line(&e);
         }
     }
-    let defaults = ControllerDefaults::from_config(&cfg);
-    assert_eq!(
-        ControllerDefaults::from_json(&defaults.to_json()).as_ref(),
-        Ok(&defaults),
-        "resources/controller.json does not read back"
-    );
-    if let Err(e) = dg_controller::model_description(&defaults) {
-        one_line(&e);
+    match ControllerDefaults::from_config(&cfg) {
+        Ok(defaults) => {
+            assert_eq!(
+                ControllerDefaults::from_json(&defaults.to_json()).as_ref(),
+                Ok(&defaults),
+                "resources/controller.json does not read back"
+            );
+            if let Err(e) = dg_controller::model_description(&defaults) {
+                one_line(&e);
+            }
+        }
+        Err(e) => one_line(&e),
     }
     match NetworkDefaults::from_config(&cfg) {
         Ok(d) => {

@@ -42,7 +42,9 @@ pub fn resources() -> &'static Path {
             (TABLE_FILE, table.to_json()),
             (
                 DEFAULTS_FILE,
-                ControllerDefaults::from_config(cfg).to_json(),
+                ControllerDefaults::from_config(cfg)
+                    .expect("paper controller")
+                    .to_json(),
             ),
             (
                 NETWORK_FILE,

@@ -107,7 +107,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
 
 /// `documentation/index.html` of DgController.fmu: every variable of its table.
 pub fn dg_controller_doc(cfg: &Config) -> Result<String, String> {
-    let defaults = ControllerDefaults::from_config(cfg);
+    let defaults = ControllerDefaults::from_config(cfg)?;
     let md = dg_controller::model_description(&defaults)?;
     Ok(fmu_common::documentation_html(
         &md,
@@ -124,7 +124,7 @@ pub fn dg_controller_doc(cfg: &Config) -> Result<String, String> {
 /// The entries of `DgController.fmu` for a configuration and a binary.
 pub fn dg_controller_entries(cfg: &Config, so: &[u8]) -> Result<Vec<(String, Vec<u8>)>, String> {
     let table = cfg.table().map_err(|e| e.to_string())?;
-    let defaults = ControllerDefaults::from_config(cfg);
+    let defaults = ControllerDefaults::from_config(cfg)?;
     let md = dg_controller::model_description(&defaults)?;
     let xml = model_description::to_xml(&md).map_err(|e| e.to_string())?;
     let doc = dg_controller_doc(cfg)?;
@@ -176,17 +176,55 @@ pub fn cascaded_network_entries(cfg: &Config, so: &[u8]) -> Result<Vec<(String, 
     ])
 }
 
+/// The Real parameters of controller instance `i` beyond its start values: when the
+/// configuration uses the DGs' units (a `"double-loop"` DG, or `line_drop_compensation`), each
+/// DG's gains and line-drop compensation (`ControllerDefaults::units`); else none. `u_max` is
+/// left out when it is `+∞` (its start value; JSON has no infinity).
+pub fn unit_parameters(cfg: &Config, d: &ControllerDefaults, i: usize) -> Vec<(&'static str, f64)> {
+    if !(fmu_common::any_double_loop(cfg) || cfg.grid.line_drop_compensation) {
+        return Vec::new();
+    }
+    let u = &d.units[i];
+    let g = &u.inner;
+    let mut p = vec![
+        ("kp_v", g.kp_v_a_per_v),
+        ("kr_v", g.kr_v_a_per_vs),
+        ("w_r", g.w_r_rad_s),
+        ("kp_i", g.kp_i_v_per_a),
+        ("k_ff_i", g.k_ff_i),
+        ("k_ff_v", g.k_ff_v),
+    ];
+    if let Some(u_max) = g.u_max_v {
+        p.push(("u_max", u_max));
+    }
+    p.extend([
+        ("R_line_comp", u.r_line_comp_ohm),
+        ("L_line_comp", u.l_line_comp_h),
+    ]);
+    p
+}
+
 /// `system.json`: n controller instances and one network, their parameters and connections.
-pub fn system_json(cfg: &Config) -> String {
+pub fn system_json(cfg: &Config) -> Result<String, String> {
     let n = cfg.dg.len();
+    let d = ControllerDefaults::from_config(cfg)?;
     let names: Vec<String> = cfg.dg.iter().map(|d| d.name.clone()).collect();
     let mut instances: Vec<serde_json::Value> = names
         .iter()
         .enumerate()
         .map(|(i, name)| {
-            serde_json::json!({
+            let mut v = serde_json::json!({
                 "name": name, "fmu": "DgController.fmu", "integer_parameters": {"dg_index": i + 1}
-            })
+            });
+            let reals = unit_parameters(cfg, &d, i);
+            if !reals.is_empty() {
+                let m: serde_json::Map<String, serde_json::Value> = reals
+                    .into_iter()
+                    .map(|(k, x)| (k.to_string(), serde_json::json!(x)))
+                    .collect();
+                v["real_parameters"] = serde_json::Value::Object(m);
+            }
+            v
         })
         .collect();
     let connections: Vec<serde_json::Value> = cascaded_network::connections(&names, "network")
@@ -205,7 +243,7 @@ pub fn system_json(cfg: &Config) -> String {
         "algorithm": "gauss-seidel, instances in the order listed",
         "step_size_s": controller::SAMPLE_PERIOD_S,
     });
-    serde_json::to_string_pretty(&v).expect("serialisable") + "\n"
+    Ok(serde_json::to_string_pretty(&v).expect("serialisable") + "\n")
 }
 
 /// Builds `DIR/DgController.fmu`, `DIR/CascadedNetwork.fmu`, `DIR/system.json` and
@@ -227,12 +265,14 @@ pub fn build_all(cfg: &Config, out: &Path) -> Result<Vec<PathBuf>, String> {
         fmus.push((format!("resources/{id}.fmu"), bytes.clone()));
         files.push((out.join(format!("{id}.fmu")), bytes));
     }
-    files.push((out.join("system.json"), system_json(cfg).into_bytes()));
-    let ctrl_md = dg_controller::model_description(&ControllerDefaults::from_config(cfg))?;
+    files.push((out.join("system.json"), system_json(cfg)?.into_bytes()));
+    let ctrl_defaults = ControllerDefaults::from_config(cfg)?;
+    let ctrl_md = dg_controller::model_description(&ctrl_defaults)?;
     let net_defaults = cascaded_network::NetworkDefaults::from_config(cfg)?;
     let net_md = cascaded_network::model_description(&net_defaults)?;
     let ssd = crate::ssp::system_structure(
         cfg,
+        &ctrl_defaults,
         &ctrl_md,
         &net_md,
         net_defaults.r_load_ohm,

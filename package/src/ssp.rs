@@ -70,6 +70,7 @@ fn bindings(set_name: &str, params: &[(String, String)]) -> String {
 /// `SystemStructure.ssd` for a configuration, given both FMUs' model descriptions.
 pub fn system_structure(
     cfg: &Config,
+    ctrl_defaults: &dg_controller::ControllerDefaults,
     ctrl: &FmiModelDescription,
     net: &FmiModelDescription,
     r_load_ohm: f64,
@@ -115,13 +116,16 @@ pub fn system_structure(
             esc(name)
         );
         s.push_str(&connectors(ctrl, driven(name)));
-        s.push_str(&bindings(
-            name,
-            &[(
-                "dg_index".into(),
-                format!("<ssv:Integer value=\"{}\"/>", i + 1),
-            )],
-        ));
+        let mut params = vec![(
+            "dg_index".to_string(),
+            format!("<ssv:Integer value=\"{}\"/>", i + 1),
+        )];
+        params.extend(
+            crate::fmu::unit_parameters(cfg, ctrl_defaults, i)
+                .into_iter()
+                .map(|(var, x)| (var.to_string(), format!("<ssv:Real value=\"{x:?}\"/>"))),
+        );
+        s.push_str(&bindings(name, &params));
         s.push_str("      </ssd:Component>\n");
     }
     s.push_str("      <ssd:Component name=\"network\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/CascadedNetwork.fmu\">\n");
@@ -167,12 +171,11 @@ mod tests {
 
     fn paper_ssd() -> String {
         let cfg = Config::from_toml_str(include_str!("../../examples/paper.toml")).unwrap();
-        let ctrl =
-            dg_controller::model_description(&dg_controller::ControllerDefaults::from_config(&cfg))
-                .unwrap();
+        let cd = dg_controller::ControllerDefaults::from_config(&cfg).unwrap();
+        let ctrl = dg_controller::model_description(&cd).unwrap();
         let d = cascaded_network::NetworkDefaults::from_config(&cfg).unwrap();
         let net = cascaded_network::model_description(&d).unwrap();
-        system_structure(&cfg, &ctrl, &net, d.r_load_ohm, d.l_load_h)
+        system_structure(&cfg, &cd, &ctrl, &net, d.r_load_ohm, d.l_load_h)
     }
 
     type Ports = Vec<(String, String)>;

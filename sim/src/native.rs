@@ -123,6 +123,25 @@ impl Plant {
         TAU * self.cfg.f_nom_hz()
     }
 
+    /// Whether the DGs can run at a step `dt_s` in `fidelity`: a double loop in EMT fidelity
+    /// runs at its sample period, one run step per sample ([`controller::SAMPLE_PERIOD_S`]).
+    /// The native loop and the co-simulation of the FMUs both refuse other steps with this
+    /// message before they start.
+    pub fn check_step(&self, fidelity: Fidelity, dt: f64) -> Result<(), String> {
+        let ts = controller::SAMPLE_PERIOD_S;
+        for (i, u) in self.units.iter().enumerate() {
+            if u.inner.is_some() && fidelity == Fidelity::Emt && (dt - ts).abs() > 1e-9 * ts {
+                return Err(format!(
+                    "dg[{i}]: dg_model = \"double-loop\" in EMT fidelity runs the inner \
+                     loops at their sample period: run.dt_s must be {ts} s (1/{} Hz), \
+                     not {dt} s (or use the phasor fidelity, or dg_model = \"ideal\")",
+                    controller::SAMPLE_RATE_HZ
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The laws of all DGs for a step `dt_s`.
     pub fn laws(&self, scheme: SchemeKind, dt_s: f64) -> Result<Vec<DgLaw<f64>>, String> {
         (0..self.n())
@@ -218,20 +237,11 @@ impl<'a, L: Law> Loop<'a, L> {
             plant.omega_nom(),
         )
         .map_err(|e| e.to_string())?;
+        plant.check_step(fidelity, dt)?;
         let mut units = Vec::with_capacity(n);
         for (i, u) in plant.units.iter().enumerate() {
             let inner = match (u.inner, fidelity) {
                 (Some(g), Fidelity::Emt) => {
-                    // The loops run at the DSP's rate, one run step per sample.
-                    let ts = controller::SAMPLE_PERIOD_S;
-                    if (dt - ts).abs() > 1e-9 * ts {
-                        return Err(format!(
-                            "dg[{i}]: dg_model = \"double-loop\" in EMT fidelity runs the inner \
-                             loops at their sample period: run.dt_s must be {ts} s (1/{} Hz), \
-                             not {dt} s (or use the phasor fidelity, or dg_model = \"ideal\")",
-                            controller::SAMPLE_RATE_HZ
-                        ));
-                    }
                     Some(InnerLoop::new(g, dt).map_err(|e| format!("dg[{i}]: {}", e.0))?)
                 }
                 _ => None,

@@ -314,9 +314,15 @@ pub mod units {
     pub const F: UnitDef = unit("F", -1, -2, 4, 2, 0);
     /// Dimensionless, "1".
     pub const ONE: UnitDef = unit("1", 0, 0, 0, 0, 0);
+    /// Ampere per volt (siemens; a transconductance gain), kg⁻¹·m⁻²·s³·A².
+    pub const A_PER_V: UnitDef = unit("A/V", -1, -2, 3, 2, 0);
+    /// Ampere per volt-second (an integral transconductance gain), kg⁻¹·m⁻²·s²·A².
+    pub const A_PER_VS: UnitDef = unit("A/(V.s)", -1, -2, 2, 2, 0);
 
     /// All of the above.
-    pub const ALL: &[UnitDef] = &[V, A, W, VAR, VA, HZ, RAD, RAD_PER_S, S, OHM, H, F, ONE];
+    pub const ALL: &[UnitDef] = &[
+        V, A, W, VAR, VA, HZ, RAD, RAD_PER_S, S, OHM, H, F, ONE, A_PER_V, A_PER_VS,
+    ];
 
     /// The ready-made unit called `name`.
     pub fn lookup(name: &str) -> Option<UnitDef> {

@@ -190,6 +190,8 @@ fn ready_made_units() {
     assert_eq!(exps(b("Ohm")), sub(exps(b("V")), exps(b("A"))));
     assert_eq!(exps(b("H")), add(exps(b("Ohm")), exps(b("s"))));
     assert_eq!(exps(b("F")), sub(exps(b("s")), exps(b("Ohm"))));
+    assert_eq!(exps(b("A/V")), sub(exps(b("A")), exps(b("V"))));
+    assert_eq!(exps(b("A/(V.s)")), sub(exps(b("A/V")), exps(b("s"))));
     for u in units::ALL {
         assert_eq!((u.base.factor, u.base.offset), (1.0, 0.0), "{}", u.name);
     }

@@ -1,7 +1,7 @@
 //! What `cascade-fmu build` writes into `resources/network.json` for a string, and how the FMU
 //! reads it back: the number of DGs, their circuits and the start values of the inputs.
 
-use fmu_common::ResourceDefaults;
+use fmu_common::{GainsSpec, ResourceDefaults};
 use serde::{Deserialize, Serialize};
 
 pub const NETWORK_FILE: &str = "network.json";
@@ -13,6 +13,9 @@ pub struct NetworkDefaults {
     pub format: String,
     pub names: Vec<String>,
     pub branches: Vec<BranchSpec>,
+    /// What drives each DG's filter, in string order (start values of `source_k`, `kp_v_k`
+    /// … `u_max_k`).
+    pub sources: Vec<SourceSpec>,
     /// Rated PCC voltage, V (for the documentation and start values).
     pub v_pcc_v: f64,
     /// Nominal frequency, Hz (start value of the `omega_k` inputs).
@@ -34,9 +37,19 @@ pub struct BranchSpec {
     pub r_d_ohm: f64,
 }
 
+/// One DG's source: `kind` 1 = its command (`network::Source::Reference`), 2 = its double
+/// loop (`network::Source::DoubleLoop`: in phasor fidelity the closed loop's Thevenin
+/// equivalent, from `inner`; in EMT the command is the bridge voltage either way).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SourceSpec {
+    pub kind: i32,
+    pub inner: GainsSpec,
+}
+
 impl ResourceDefaults for NetworkDefaults {
     const FILE: &'static str = NETWORK_FILE;
-    const FORMAT: &'static str = "cascade-fmu network defaults v1";
+    const FORMAT: &'static str = "cascade-fmu network defaults v2";
 
     fn format(&self) -> &str {
         &self.format
@@ -46,15 +59,25 @@ impl ResourceDefaults for NetworkDefaults {
         if self.branches.is_empty() || self.branches.len() != self.names.len() {
             return Err("names and branches must list the same DGs (at least one)".into());
         }
+        if self.sources.len() != self.branches.len() {
+            return Err("branches and sources must list the same DGs".into());
+        }
         Ok(())
     }
 }
 
 impl NetworkDefaults {
-    /// From a configuration; every DG needs its filter values.
+    /// From a configuration; every DG needs its filter values, a `"double-loop"` DG its gains
+    /// (`sim::Plant::new`'s sources).
     pub fn from_config(cfg: &design::Config) -> Result<NetworkDefaults, String> {
         let mut branches = Vec::with_capacity(cfg.dg.len());
+        let mut sources = Vec::with_capacity(cfg.dg.len());
         for (i, d) in cfg.dg.iter().enumerate() {
+            let double = cfg.dg_model(i) == design::DgModel::DoubleLoop;
+            sources.push(SourceSpec {
+                kind: if double { 2 } else { 1 },
+                inner: GainsSpec::of_config(cfg, i)?,
+            });
             let f = cfg.network_filter(i).map_err(|e| e.to_string())?;
             branches.push(BranchSpec {
                 l_line_h: d.l_line_h,
@@ -71,6 +94,7 @@ impl NetworkDefaults {
             format: Self::FORMAT.into(),
             names: cfg.dg.iter().map(|d| d.name.clone()).collect(),
             branches,
+            sources,
             v_pcc_v: cfg.grid.v_pcc_v,
             f_nom_hz: cfg.f_nom_hz(),
             r_load_ohm: cfg.grid.v_pcc_v * cfg.grid.v_pcc_v / (0.5 * rated),

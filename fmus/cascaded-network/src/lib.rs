@@ -35,7 +35,7 @@ mod state;
 mod table;
 mod wiring;
 
-pub use defaults::{BranchSpec, NetworkDefaults, NETWORK_FILE};
+pub use defaults::{BranchSpec, NetworkDefaults, SourceSpec, NETWORK_FILE};
 pub use model::CascadedNetworkFmu;
 pub use table::{variables, vr, Dg};
 pub use wiring::{connections, connections_for};
@@ -182,5 +182,62 @@ mod tests {
         };
         assert!(refused, "L_line_1 = 1e308 must be refused");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_double_loop_source_is_refused_by_its_fmi_names() {
+        let log = Logger::silent("test");
+        let (mut m, dir) = model("sources");
+        assert!(m.set_integer(vr::dg(1, vr::SOURCE), 3, &log).is_err());
+        assert!(m.set_real(vr::dg(2, vr::KP_I), f64::NAN, &log).is_err());
+        assert!(m.set_real(vr::dg(2, vr::U_MAX), f64::NAN, &log).is_err());
+        m.set_real(vr::dg(2, vr::U_MAX), f64::INFINITY, &log)
+            .unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        for (k, setup, want) in [
+            (2, vr::KP_I, "parameter kp_i_2: out of range (must be > 0)"),
+            (
+                3,
+                vr::K_FF_V,
+                "parameter k_ff_v_3: out of range (must be in [0, 1])",
+            ),
+            (
+                1,
+                vr::C_F,
+                "DG 1: source_1 = 2 (double loop): c_f_f = 0: must be finite and > 0",
+            ),
+        ] {
+            let (mut m, dir) = model(&format!("source-{k}"));
+            m.set_integer(vr::dg(k, vr::SOURCE), 2, &log).unwrap();
+            let x = if setup == vr::K_FF_V { 2.0 } else { 0.0 };
+            m.set_real(vr::dg(k, setup), x, &log).unwrap();
+            assert_eq!(m.exit_initialization_mode(&log).unwrap_err(), want);
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
+        let (mut m, dir) = model("source-t-s");
+        m.set_integer(vr::dg(1, vr::SOURCE), 2, &log).unwrap();
+        m.set_real(vr::T_S, 0.0, &log).unwrap();
+        let e = m.exit_initialization_mode(&log).unwrap_err();
+        assert!(e.contains("dt_s = 0"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// `source_k = 2` in phasor fidelity: the closed loop's Thevenin equivalent, which all but
+    /// removes the filter's drop (the terminal voltage follows the command).
+    #[test]
+    fn a_double_loop_source_regulates_the_terminal_voltage() {
+        let log = Logger::silent("test");
+        let mut p = Vec::new();
+        for source in [1, 2] {
+            let (mut m, dir) = model(&format!("regulates-{source}"));
+            for k in 1..=m.n {
+                m.set_integer(vr::dg(k, vr::SOURCE), source, &log).unwrap();
+            }
+            m.exit_initialization_mode(&log).unwrap();
+            assert!(matches!(m.do_step(0.0, 1e-3, &log), StepOutcome::Completed));
+            p.push(m.get_real(vr::V_PCC, &log).unwrap());
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
+        assert!(p[1] > p[0], "{p:?}");
     }
 }

@@ -3,10 +3,13 @@
 //! describe, initialisation and the step, and the warnings a step reports.
 
 use crate::{BranchSpec, Dg, NetworkDefaults};
+use controller::{InnerError, InnerGains};
 use fmi_export::model::{Fmi2Model, InstantiateArgs, StepOutcome, VariableInfo};
 use fmi_export::Logger;
 use fmu_common::table::Copies;
-use network::{Branch, Circuit, Fidelity, Load, NetInputs, NetOutputs, StringModel};
+use fmu_common::GainsSpec;
+use network::inverter::{Inverter, LcFilter};
+use network::{Branch, Circuit, Fidelity, Load, NetInputs, NetOutputs, Source, StringModel};
 use std::borrow::Cow;
 use std::f64::consts::TAU;
 use std::path::Path;
@@ -38,6 +41,10 @@ pub struct CascadedNetworkFmu {
     pub(crate) fidelity: i32,
     pub(crate) h_max_s: f64,
     pub(crate) branches: Vec<BranchSpec>,
+    /// Per DG: `source_k` and the double loop's gains `kp_v_k` … `u_max_k`; `T_s`.
+    pub(crate) sources: Vec<i32>,
+    pub(crate) gains: Vec<InnerGains<f64>>,
+    pub(crate) t_s: f64,
     pub(crate) r_load: f64,
     pub(crate) l_load: f64,
     /// Per DG: `V_ref_k`, `theta_k`, `omega_k`, `v_ref_k`.
@@ -64,22 +71,41 @@ enum LoadFault {
 }
 
 impl CascadedNetworkFmu {
-    /// The circuit the per-DG parameters describe.
+    /// The circuit the per-DG parameters describe, each DG driven as `source_k` says (a
+    /// double loop as `sim::Plant::new` makes it: `Inverter::new(LcFilter::of(branch), gains,
+    /// T_s)`).
     pub(crate) fn circuit(&self) -> Result<Circuit, String> {
-        Circuit::new(
-            self.branches
-                .iter()
-                .map(|b| Branch {
-                    l_f_h: b.l_f_h,
-                    r_f_ohm: b.r_f_ohm,
-                    c_f_f: b.c_f_f,
-                    r_d_ohm: b.r_d_ohm,
-                    l_line_h: b.l_line_h,
-                    r_line_ohm: b.r_line_ohm,
-                })
-                .collect(),
-        )
-        .map_err(|e| e.to_string())
+        let branches: Vec<Branch> = self
+            .branches
+            .iter()
+            .map(|b| Branch {
+                l_f_h: b.l_f_h,
+                r_f_ohm: b.r_f_ohm,
+                c_f_f: b.c_f_f,
+                r_d_ohm: b.r_d_ohm,
+                l_line_h: b.l_line_h,
+                r_line_ohm: b.r_line_ohm,
+            })
+            .collect();
+        let mut sources = Vec::with_capacity(branches.len());
+        for (i, (b, g)) in branches.iter().zip(&self.gains).enumerate() {
+            let k = i + 1;
+            if let Err(InnerError(f)) = g.validate() {
+                return Err(format!(
+                    "parameter {}_{k}: out of range ({})",
+                    GainsSpec::fmi_name(f),
+                    GainsSpec::range(f)
+                ));
+            }
+            sources.push(if self.sources[i] == 2 {
+                let inv = Inverter::new(LcFilter::of(b), *g, self.t_s)
+                    .map_err(|e| format!("DG {k}: source_{k} = 2 (double loop): {e}"))?;
+                Source::DoubleLoop(inv)
+            } else {
+                Source::Reference
+            });
+        }
+        Circuit::with_sources(branches, sources).map_err(|e| e.to_string())
     }
 
     pub(crate) fn fidelity(&self) -> Fidelity {
@@ -131,6 +157,9 @@ impl Fmi2Model for CascadedNetworkFmu {
             fidelity: 0,
             h_max_s: 0.0,
             branches: vec![BranchSpec::default(); n],
+            sources: vec![1; n],
+            gains: vec![GainsSpec::PLACEHOLDER.gains(); n],
+            t_s: 0.0,
             r_load: 0.0,
             l_load: 0.0,
             v_rms: vec![0.0; n],

@@ -26,7 +26,8 @@ fmu_common::variable_table! {
 
     // The parameters and inputs of the whole string.
     {
-        /// 1 = phasor (inputs V_ref_k, theta_k, omega_k), 2 = EMT (inputs v_ref_k)
+        /// 1 = phasor (inputs V_ref_k, theta_k, omega_k), 2 = EMT (inputs v_ref_k; a double
+        /// loop's bridge voltage with source_k = 2)
         FIDELITY = 0, "fidelity": parameter Integer { start: 1, min: 1, max: 2 }
             => fidelity, check fidelity_code;
         /// EMT: longest internal integration step (trapezoidal rule); at least 1e-9 s, at
@@ -40,6 +41,10 @@ fmu_common::variable_table! {
         /// Load inductance
         L_LOAD = 3, "L_load": input Real { unit: "H", start: d.l_load_h }
             => l_load, check load_value;
+        /// Sample period of the DGs' double loops (source_k = 2, phasor: the closed loop's
+        /// Thevenin equivalent)
+        T_S = 10, "T_s": parameter Real { unit: "s", start: controller::SAMPLE_PERIOD_S }
+            => t_s, check finite;
     }
 
     // Each DG's circuit (a parameter must be finite and >= 0) and inputs (finite).
@@ -62,6 +67,33 @@ fmu_common::variable_table! {
         /// damping resistance in series with C_f
         R_D = 5, "R_d": parameter Real { unit: "Ohm", start: d.branches[k - 1].r_d_ohm }
             => branches[k - 1].r_d_ohm, check circuit_parameter;
+        /// what drives the filter: 1 = the command (V_ref_k, theta_k; v_ref_k), 2 = the DG's
+        /// double loop (phasor: the closed loop's Thevenin equivalent G V_ref - Z_o I from
+        /// kp_v_k ... u_max_k and T_s; EMT: v_ref_k is its bridge voltage); needs C_f > 0
+        SOURCE = 30, "source": parameter Integer { start: d.sources[k - 1].kind, min: 1, max: 2 }
+            => sources[k - 1], check source_code;
+        /// double loop (source 2): outer loop's proportional gain
+        KP_V = 31, "kp_v": parameter Real { unit: "A/V", start: d.sources[k - 1].inner.kp_v_a_per_v }
+            => gains[k - 1].kp_v_a_per_v, check finite;
+        /// double loop: resonant gain
+        KR_V = 32, "kr_v": parameter Real { unit: "A/(V.s)", start: d.sources[k - 1].inner.kr_v_a_per_vs }
+            => gains[k - 1].kr_v_a_per_vs, check finite;
+        /// double loop: damping of the resonance
+        W_R = 33, "w_r": parameter Real { unit: "rad/s", start: d.sources[k - 1].inner.w_r_rad_s }
+            => gains[k - 1].w_r_rad_s, check finite;
+        /// double loop: inner loop's proportional gain, > 0
+        KP_I = 34, "kp_i": parameter Real { unit: "Ohm", start: d.sources[k - 1].inner.kp_i_v_per_a }
+            => gains[k - 1].kp_i_v_per_a, check finite;
+        /// double loop: feed-forward of the string current, in [0, 1]
+        K_FF_I = 35, "k_ff_i": parameter Real { unit: "1", start: d.sources[k - 1].inner.k_ff_i }
+            => gains[k - 1].k_ff_i, check finite;
+        /// double loop: feed-forward of the output voltage, in [0, 1]
+        K_FF_V = 36, "k_ff_v": parameter Real { unit: "1", start: d.sources[k - 1].inner.k_ff_v }
+            => gains[k - 1].k_ff_v, check finite;
+        /// double loop: bridge voltage limit, peak (INF: none; not modelled in phasor)
+        U_MAX = 37, "u_max": parameter Real {
+            unit: "V", start: d.sources[k - 1].inner.u_max_v.unwrap_or(f64::INFINITY)
+        } => gains[k - 1].u_max_v, check not_nan;
         /// phasor: RMS amplitude of the inverter voltage
         V_REF = 10, "V_ref": input Real { unit: "V", start: d.v_pcc_v / d.n() as f64 }
             => v_rms[k - 1], check finite;
@@ -100,6 +132,8 @@ fmu_common::variable_table! {
         Q = 21, "Q": output Real { unit: "var" } => out.q_var[k - 1];
         /// instantaneous terminal voltage
         V_OUT = 22, "v": output Real { unit: "V" } => out.v_out_inst_v[k - 1];
+        /// instantaneous filter inductor current (the double loop's inner-loop measurement)
+        I_F = 23, "i_f": output Real { unit: "A" } => out.i_f_inst_a[k - 1];
     }
 }
 
@@ -156,6 +190,25 @@ fn not_finite(value: f64) -> String {
 impl CascadedNetworkFmu {
     fn fidelity_code(&self, value: i32) -> Result<(), String> {
         check_fidelity(value)
+    }
+
+    fn source_code(&self, value: i32) -> Result<(), String> {
+        match value {
+            1 | 2 => Ok(()),
+            _ => Err(format!(
+                "source = {value}: 1 (the command) or 2 (the double loop)"
+            )),
+        }
+    }
+
+    /// `u_max_k`: any value but NaN when set (`+INF`: no limit; the range is checked when the
+    /// circuit is built).
+    fn not_nan(&self, value: f64) -> Result<(), String> {
+        if value.is_nan() {
+            Err(not_finite(value))
+        } else {
+            Ok(())
+        }
     }
 
     /// Inlined into `fmi2SetReal` (every per-DG input names it); the message is built out of

@@ -9,10 +9,13 @@
 
 mod resources;
 pub mod table;
+mod unit;
 
 pub use resources::{
     defaults_from_json, read_defaults, read_resource, ResourceDefaults, MAX_RESOURCE_BYTES,
 };
+
+pub use unit::{any_double_loop, GainsSpec};
 
 use fmi_export::model::{capabilities, log_categories, BaseType, Fmi2Model, VariableInfo};
 use model_description::builder::{LogCategoryDef, ModelInfo, VarDef, VarType};

@@ -5,7 +5,14 @@
 //!
 //! Fidelity (parameter `fidelity`): 1 = phasor, the FMU is fed the string current `I` (RMS)
 //! and its own `P`, `Q`; 2 = EMT, it is fed its own instantaneous output voltage `v` and the
-//! instantaneous string current `i` and measures `P`, `Q`, `I` itself (SOGI front end).
+//! instantaneous string current `i` and measures `P`, `Q`, `I` itself (SOGI front end); 3 =
+//! EMT with the DG's double loop (`controller::InnerLoop`, gains `kp_v` … `u_max`), fed also
+//! its filter inductor current `i_f`, at one sample per communication step.
+//!
+//! After each law step the FMU runs the DG's unit (`controller::DgUnit`, the native loop's
+//! code): the line-drop compensation (`R_line_comp`, `L_line_comp`; 0 = off) and in fidelity 3
+//! the double loop. Its command (`V_cmd`, `theta_cmd`; `v_cmd`: the bridge voltage in
+//! fidelity 3) is what the network takes; `V_ref`, `theta`, `v_ref` stay the law's outputs.
 //!
 //! Outputs depend on the state only: an output read after `fmi2DoStep(t, h)` is the law's
 //! output at `t + h`, computed from the inputs set before that step (held over it).
@@ -32,7 +39,7 @@ mod model;
 mod state;
 mod table;
 
-pub use defaults::{ControllerDefaults, DEFAULTS_FILE, TABLE_FILE};
+pub use defaults::{ControllerDefaults, UnitSpec, DEFAULTS_FILE, TABLE_FILE};
 pub use model::DgControllerFmu;
 pub use table::{variables, vr};
 
@@ -68,7 +75,7 @@ mod tests {
         std::fs::write(dir.join(TABLE_FILE), cfg.table().unwrap().to_json()).unwrap();
         std::fs::write(
             dir.join(DEFAULTS_FILE),
-            ControllerDefaults::from_config(&cfg).to_json(),
+            ControllerDefaults::from_config(&cfg).unwrap().to_json(),
         )
         .unwrap();
         dir
@@ -146,6 +153,199 @@ mod tests {
         // Outputs and the other types have no setter.
         assert!(m.set_real(vr::F, 1.0, &log).is_err());
         assert!(m.set_integer(vr::FLAGS, 1, &log).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_units_parameters_are_refused_by_their_fmi_names() {
+        let dir = resources("unit-refusals");
+        let log = Logger::silent("test");
+        // Out of range: reported when initialisation ends, named as in the XML, with the range.
+        for (v, x, fidelity, want) in [
+            (
+                vr::KP_I,
+                0.0,
+                1,
+                "parameter kp_i: out of range (must be > 0)",
+            ),
+            (
+                vr::K_FF_V,
+                1.5,
+                3,
+                "parameter k_ff_v: out of range (must be in [0, 1])",
+            ),
+            (
+                vr::K_FF_I,
+                -0.1,
+                2,
+                "parameter k_ff_i: out of range (must be in [0, 1])",
+            ),
+            (
+                vr::KP_V,
+                -1.0,
+                3,
+                "parameter kp_v: out of range (must be finite and >= 0)",
+            ),
+            (
+                vr::KR_V,
+                -1.0,
+                3,
+                "parameter kr_v: out of range (must be finite and >= 0)",
+            ),
+            (
+                vr::W_R,
+                -1.0,
+                3,
+                "parameter w_r: out of range (must be finite and >= 0)",
+            ),
+            (
+                vr::U_MAX,
+                0.0,
+                3,
+                "parameter u_max: out of range (must be > 0 (INF: no limit))",
+            ),
+            (
+                vr::U_MAX,
+                f64::NEG_INFINITY,
+                3,
+                "parameter u_max: out of range (must be > 0 (INF: no limit))",
+            ),
+            (
+                vr::R_LINE_COMP,
+                -0.1,
+                1,
+                "parameter R_line_comp: out of range (must be finite and >= 0)",
+            ),
+            (
+                vr::L_LINE_COMP,
+                -1e-3,
+                2,
+                "parameter L_line_comp: out of range (must be finite and >= 0)",
+            ),
+        ] {
+            let mut m = model(&dir);
+            m.set_integer(vr::FIDELITY, fidelity, &log).unwrap();
+            m.set_real(v, x, &log).unwrap();
+            assert_eq!(m.exit_initialization_mode(&log).unwrap_err(), want);
+        }
+        // Not finite (NaN for u_max, whose +INF means no limit): refused when set.
+        let mut m = model(&dir);
+        for v in [
+            vr::KP_V,
+            vr::KR_V,
+            vr::W_R,
+            vr::KP_I,
+            vr::K_FF_I,
+            vr::K_FF_V,
+        ] {
+            assert!(m.set_real(v, f64::INFINITY, &log).is_err());
+            assert!(m.set_real(v, f64::NAN, &log).is_err());
+        }
+        for v in [vr::R_LINE_COMP, vr::L_LINE_COMP, vr::U_MAX] {
+            assert!(m.set_real(v, f64::NAN, &log).is_err());
+        }
+        assert!(m.set_integer(vr::FIDELITY, 4, &log).is_err());
+        m.set_real(vr::U_MAX, f64::INFINITY, &log).unwrap();
+        m.set_integer(vr::FIDELITY, 3, &log).unwrap();
+        m.exit_initialization_mode(&log).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Fidelity 3 is the native loop's code: the law's `step_instantaneous`, then
+    /// `controller::DgUnit::emt` with the double loop, bit for bit; and a serialised state
+    /// (the double loop's, the command) continues bit for bit.
+    #[test]
+    fn the_double_loop_is_the_native_units_code_and_its_state_round_trips() {
+        use controller::{DgUnit, FrontEndState, InnerLoop, InnerSamples, InnerState, LineDrop};
+        let dir = resources("double-loop");
+        let log = Logger::silent("test");
+        let cfg = Config::from_toml_str(include_str!("../../../examples/paper.toml")).unwrap();
+        let gains = cfg.inner_gains(1).unwrap();
+        let dt = controller::SAMPLE_PERIOD_S;
+        let mut a = model(&dir);
+        a.set_integer(vr::DG_INDEX, 2, &log).unwrap();
+        a.set_integer(vr::FIDELITY, 3, &log).unwrap();
+        a.set_real(vr::R_LINE_COMP, 0.1, &log).unwrap();
+        a.set_real(vr::L_LINE_COMP, 1.6e-3, &log).unwrap();
+        for (v, x) in [
+            (vr::KP_V, gains.kp_v_a_per_v),
+            (vr::KR_V, gains.kr_v_a_per_vs),
+            (vr::KP_I, gains.kp_i_v_per_a),
+        ] {
+            a.set_real(v, x, &log).unwrap();
+        }
+        a.exit_initialization_mode(&log).unwrap();
+        // The native side.
+        let flat = cfg.table().unwrap().flat::<f64>();
+        let curves = controller::Curves::new(&flat.0, &flat.1, &flat.2).unwrap();
+        let law = controller::DgLaw::new(cfg.params(1, false), dt).unwrap();
+        let mut st = law.initial_state(&curves, 0.0);
+        let mut fe = FrontEndState::default();
+        let unit = DgUnit {
+            line_drop: LineDrop {
+                r_ohm: 0.1,
+                l_h: 1.6e-3,
+            },
+            inner: Some(InnerLoop::new(gains, dt).unwrap()),
+        };
+        let mut inner = InnerState::default();
+        assert_eq!(
+            a.get_real(vr::V_CMD_INST, &log).unwrap(),
+            0.0,
+            "the bridge starts at 0"
+        );
+        let sample = |k: usize| {
+            let t = k as f64 * dt;
+            let w = std::f64::consts::TAU * 50.0 * t;
+            (40.0 * w.sin(), 9.0 * (w - 0.3).sin(), 9.5 * (w - 0.2).sin())
+        };
+        let mut b = None;
+        for k in 0..400 {
+            let (v, i, i_f) = sample(k);
+            for m in std::iter::once(&mut a).chain(b.as_mut()) {
+                m.set_real(vr::V_INST, v, &log).unwrap();
+                m.set_real(vr::I_INST, i, &log).unwrap();
+                m.set_real(vr::I_F, i_f, &log).unwrap();
+                assert!(matches!(
+                    m.do_step(k as f64 * dt, dt, &log),
+                    fmi_export::model::StepOutcome::Completed
+                        | fmi_export::model::StepOutcome::Warning(_)
+                ));
+            }
+            let o = law.step_instantaneous(&curves, &mut st, &mut fe, v, i);
+            let c = unit.emt(
+                &mut inner,
+                &fe,
+                &o,
+                &InnerSamples {
+                    v_o_v: v,
+                    i_f_a: i_f,
+                    i_o_a: i,
+                },
+            );
+            let got = a.get_real(vr::V_CMD_INST, &log).unwrap();
+            assert_eq!(
+                got.to_bits(),
+                c.v_v.to_bits(),
+                "step {k}: {got} vs {}",
+                c.v_v
+            );
+            assert_eq!(a.get_real(vr::V_REF_INST, &log).unwrap(), o.v_ref_v);
+            if let Some(b) = &mut b {
+                let y = b.get_real(vr::V_CMD_INST, &log).unwrap();
+                assert_eq!(y.to_bits(), got.to_bits(), "restored, step {k}");
+            }
+            if k == 200 {
+                let mut bytes = Vec::new();
+                a.serialize_state(&mut bytes);
+                let mut m = model(&dir);
+                m.deserialize_state(&bytes).unwrap();
+                b = Some(m);
+            }
+        }
+        assert!(
+            a.get_real(vr::V_CMD_INST, &log).unwrap() != a.get_real(vr::V_REF_INST, &log).unwrap()
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -6,7 +6,8 @@ use crate::defaults::{read_table, TABLE_FILE};
 use crate::table::{check_fidelity, check_scheme};
 use crate::{ControllerDefaults, DEFAULTS_FILE};
 use controller::{
-    Curves, DgLaw, DgState, Flags, FrontEndState, Measurement, Output, Params, PhaseRate, Scheme,
+    Command, Curves, DgLaw, DgState, DgUnit, Flags, FrontEndState, InnerError, InnerGains,
+    InnerLoop, InnerSamples, InnerState, LineDrop, Measurement, Output, Params, PhaseRate, Scheme,
     SAMPLE_PERIOD_S,
 };
 use design::DispatchTable;
@@ -41,6 +42,8 @@ pub(crate) struct Inputs {
     pub v_v: f64,
     /// EMT: instantaneous string current, A.
     pub i_a: f64,
+    /// EMT with the double loop: own filter inductor current, A.
+    pub i_f_a: f64,
 }
 
 /// The DG controller FMU.
@@ -60,6 +63,15 @@ pub struct DgControllerFmu {
     pub(crate) state: DgState<f64>,
     pub(crate) front: FrontEndState<f64>,
     pub(crate) out: Output<f64>,
+    /// The double loop's gains and the line-drop compensation as set.
+    pub(crate) gains: InnerGains<f64>,
+    pub(crate) line_drop: LineDrop<f64>,
+    /// The unit built from them with the law (`controller::DgUnit`, as the native loop runs
+    /// it), its double loop's state, the phasor compensation's lead, and its last command.
+    pub(crate) unit: DgUnit<f64>,
+    pub(crate) inner_st: InnerState<f64>,
+    pub(crate) lead_rad: f64,
+    pub(crate) cmd: Command<f64>,
     /// Flags already reported with a warning (reported again only when they newly appear).
     pub(crate) reported_flags: u32,
 }
@@ -138,6 +150,35 @@ impl DgControllerFmu {
         Ok(params)
     }
 
+    /// The DG's unit for a step `dt`: the line-drop compensation in every fidelity, the
+    /// double loop in fidelity 3 (one sample per step). A value out of range is named by its
+    /// FMI name.
+    fn build_unit(&self, dt: f64) -> Result<DgUnit<f64>, String> {
+        let bad = |field: &str| {
+            format!(
+                "parameter {}: out of range ({})",
+                Self::fmi_name(field),
+                fmu_common::GainsSpec::range(field)
+            )
+        };
+        self.line_drop.validate().map_err(bad)?;
+        self.gains.validate().map_err(|InnerError(f)| bad(f))?;
+        let inner = if self.settings.fidelity == 3 {
+            Some(
+                InnerLoop::new(self.gains, dt).map_err(|InnerError(f)| match f {
+                    "dt_s" => format!("step size {dt} s: not a sample period of the double loop"),
+                    _ => bad(f),
+                })?,
+            )
+        } else {
+            None
+        };
+        Ok(DgUnit {
+            line_drop: self.line_drop,
+            inner,
+        })
+    }
+
     /// The step of the law built last (the sampling period before any).
     pub(crate) fn dt_s(&self) -> f64 {
         self.law.map_or(SAMPLE_PERIOD_S, |l| l.dt_s())
@@ -146,14 +187,21 @@ impl DgControllerFmu {
     /// Builds the law for step `dt` (the initial state too when `reset_state`).
     pub(crate) fn build_law(&mut self, dt: f64, reset_state: bool) -> Result<(), String> {
         let params = self.law_params()?;
+        let unit = self.build_unit(dt)?;
         let law = DgLaw::new(params, dt).map_err(|e| format!("step size {dt} s: {e:?}"))?;
         if reset_state {
             let curves = curves_of(&self.flat)?;
             self.state =
                 law.initial_state(&curves, self.settings.theta0_rad / std::f64::consts::TAU);
             self.front = FrontEndState::default();
+            self.inner_st = InnerState::default();
+            self.lead_rad = 0.0;
         }
         self.out = law.output(&self.state);
+        if reset_state {
+            self.cmd = unit.initial(&self.out);
+        }
+        self.unit = unit;
         self.law = Some(law);
         Ok(())
     }
@@ -227,6 +275,12 @@ impl Fmi2Model for DgControllerFmu {
             state: DgState::default(),
             front: FrontEndState::default(),
             out: Output::default(),
+            gains: fmu_common::GainsSpec::PLACEHOLDER.gains(),
+            line_drop: LineDrop::off(),
+            unit: DgUnit::plain(),
+            inner_st: InnerState::default(),
+            lead_rad: 0.0,
+            cmd: Command::default(),
             reported_flags: 0,
             defaults,
         };
@@ -266,19 +320,27 @@ impl Fmi2Model for DgControllerFmu {
             Err(e) => return StepOutcome::Error(e),
         };
         let u = self.inputs;
-        self.out = if self.settings.fidelity == 2 {
-            law.step_instantaneous(&curves, &mut self.state, &mut self.front, u.v_v, u.i_a)
+        // The law, then the DG's unit: the native loop's calls (`sim::Loop::advance`).
+        if self.settings.fidelity == 1 {
+            let m = Measurement {
+                i_rms_a: u.i_rms_a,
+                p_w: u.p_w,
+                q_var: u.q_var,
+            };
+            self.out = law.step(&curves, &mut self.state, &m);
+            self.cmd = self.unit.phasor(&mut self.lead_rad, &self.out, &m);
         } else {
-            law.step(
-                &curves,
-                &mut self.state,
-                &Measurement {
-                    i_rms_a: u.i_rms_a,
-                    p_w: u.p_w,
-                    q_var: u.q_var,
-                },
-            )
-        };
+            self.out =
+                law.step_instantaneous(&curves, &mut self.state, &mut self.front, u.v_v, u.i_a);
+            let samples = InnerSamples {
+                v_o_v: u.v_v,
+                i_f_a: u.i_f_a,
+                i_o_a: u.i_a,
+            };
+            self.cmd = self
+                .unit
+                .emt(&mut self.inner_st, &self.front, &self.out, &samples);
+        }
         let flags = self.out.flags.0;
         let fresh = flags & WARN_FLAGS & !self.reported_flags;
         self.reported_flags = flags & WARN_FLAGS;

@@ -1,9 +1,10 @@
 //! The model's part of a serialized FMU state: every parameter and input as the variable
 //! table lays them out (Integers, a block of Reals, Strings, per section, in value-reference
-//! order), then the law's step, state and front end.
+//! order), then the law's step, state and front end, and the unit's: the double loop's state,
+//! the phasor compensation's lead and the last command.
 
 use crate::DgControllerFmu;
-use controller::{DgState, FrontEndState};
+use controller::{Command, DgState, FrontEndState, InnerState};
 use fmi_export::state_io::{Reader, Writer};
 
 pub(crate) fn write(m: &DgControllerFmu, out: &mut Vec<u8>) {
@@ -27,6 +28,17 @@ pub(crate) fn write(m: &DgControllerFmu, out: &mut Vec<u8>) {
     let f = &m.front;
     w.f64s(&[f.v_alpha, f.v_beta, f.i_alpha, f.i_beta]);
     w.u32(m.reported_flags);
+    let (st, c) = (&m.inner_st, &m.cmd);
+    w.f64s(&[
+        st.x1,
+        st.x2,
+        st.u_next_v,
+        m.lead_rad,
+        c.v_rms_v,
+        c.theta_rad,
+        c.v_v,
+    ]);
+    w.bool(st.saturated);
 }
 
 /// Restores what [`write`] wrote into `m` (a clone the layer discards on `Err`).
@@ -41,11 +53,13 @@ pub(crate) fn read(m: &mut DgControllerFmu, bytes: &[u8]) -> Result<(), String> 
     let psi_valid = r.bool()?;
     let fe = r.f64s()?;
     let reported = r.u32()?;
+    let unit = r.f64s()?;
+    let saturated = r.bool()?;
     r.finish()?;
-    if s.len() != 8 || fe.len() != 4 {
+    if s.len() != 8 || fe.len() != 4 || unit.len() != 7 {
         return Err("state block has the wrong length".into());
     }
-    if !s.iter().chain(&fe).all(|x| x.is_finite()) {
+    if !s.iter().chain(&fe).chain(&unit).all(|x| x.is_finite()) {
         return Err("state holds non-finite values".into());
     }
     if m.settings.table_file != old_table_file {
@@ -72,6 +86,18 @@ pub(crate) fn read(m: &mut DgControllerFmu, bytes: &[u8]) -> Result<(), String> 
         i_beta: fe[3],
     };
     m.reported_flags = reported;
+    m.inner_st = InnerState {
+        x1: unit[0],
+        x2: unit[1],
+        u_next_v: unit[2],
+        saturated,
+    };
+    m.lead_rad = unit[3];
+    m.cmd = Command {
+        v_rms_v: unit[4],
+        theta_rad: unit[5],
+        v_v: unit[6],
+    };
     if has_law {
         m.build_law(dt, false)?;
     } else {

@@ -59,8 +59,9 @@ fmu_common::variable_table! {
         /// ratings
         SCHEME = 9, "scheme": parameter Integer { start: 1, min: 1, max: 2 }
             => settings.scheme, check scheme_code, then provisional;
-        /// 1 = phasor (inputs I, P, Q), 2 = EMT (inputs v, i; P, Q, I measured by the FMU)
-        FIDELITY = 10, "fidelity": parameter Integer { start: 1, min: 1, max: 2 }
+        /// 1 = phasor (inputs I, P, Q), 2 = EMT (inputs v, i; P, Q, I measured by the FMU),
+        /// 3 = EMT with the double loop (inputs v, i, i_f; v_cmd is the bridge voltage)
+        FIDELITY = 10, "fidelity": parameter Integer { start: 1, min: 1, max: 3 }
             => settings.fidelity, check fidelity_code, then provisional;
         /// Initial phase of the voltage reference
         THETA0 = 11, "theta0": parameter Real { unit: "rad", start: 0.0 }
@@ -69,6 +70,38 @@ fmu_common::variable_table! {
         /// resources; relative paths are relative to resources/)
         TABLE_FILE = 12, "table_file": parameter String { start: "" }
             => settings.table_file, then table_file_changed;
+        /// Double loop (fidelity 3), outer loop: proportional gain of the voltage error
+        KP_V = 40, "kp_v": parameter Real { unit: "A/V", start: d.start_unit().inner.kp_v_a_per_v }
+            => gains.kp_v_a_per_v, check finite, then provisional;
+        /// Double loop: resonant gain, 2 kr_v s/(s^2 + 2 w_r s + omega^2) tuned to the DG's
+        /// own omega
+        KR_V = 41, "kr_v": parameter Real { unit: "A/(V.s)", start: d.start_unit().inner.kr_v_a_per_vs }
+            => gains.kr_v_a_per_vs, check finite, then provisional;
+        /// Double loop: damping of the resonance (0: an ideal resonator)
+        W_R = 42, "w_r": parameter Real { unit: "rad/s", start: d.start_unit().inner.w_r_rad_s }
+            => gains.w_r_rad_s, check finite, then provisional;
+        /// Double loop, inner loop: proportional gain on the filter inductor current, > 0
+        KP_I = 43, "kp_i": parameter Real { unit: "Ohm", start: d.start_unit().inner.kp_i_v_per_a }
+            => gains.kp_i_v_per_a, check finite, then provisional;
+        /// Double loop: feed-forward of the string current into the current reference, in
+        /// [0, 1]
+        K_FF_I = 44, "k_ff_i": parameter Real { unit: "1", start: d.start_unit().inner.k_ff_i }
+            => gains.k_ff_i, check finite, then provisional;
+        /// Double loop: feed-forward of the output voltage into the bridge command, in [0, 1]
+        K_FF_V = 45, "k_ff_v": parameter Real { unit: "1", start: d.start_unit().inner.k_ff_v }
+            => gains.k_ff_v, check finite, then provisional;
+        /// Double loop: bridge voltage limit, peak, > 0 (INF: no limit)
+        U_MAX = 46, "u_max": parameter Real {
+            unit: "V", start: d.start_unit().inner.u_max_v.unwrap_or(f64::INFINITY)
+        } => gains.u_max_v, check not_nan, then provisional;
+        /// Line-drop compensation (every fidelity; 0 with L_line_comp = 0: off): the own
+        /// line's resistance, whose drop R i is added to the voltage reference
+        R_LINE_COMP = 47, "R_line_comp": parameter Real { unit: "Ohm", start: d.start_unit().r_line_comp_ohm }
+            => line_drop.r_ohm, check finite, then provisional;
+        /// Line-drop compensation: the own line's inductance (drop L di/dt, EMT; j omega L I,
+        /// phasor)
+        L_LINE_COMP = 48, "L_line_comp": parameter Real { unit: "H", start: d.start_unit().l_line_comp_h }
+            => line_drop.l_h, check finite, then provisional;
     }
 
     // Inputs: any value; the law's guards define what NaN, ±Inf or absurd values do.
@@ -83,6 +116,9 @@ fmu_common::variable_table! {
         V_INST = 23, "v": input Real { unit: "V", start: 0.0 } => inputs.v_v;
         /// EMT fidelity: instantaneous string current (out of the positive terminal)
         I_INST = 24, "i": input Real { unit: "A", start: 0.0 } => inputs.i_a;
+        /// EMT with the double loop (fidelity 3): own filter inductor current (from the
+        /// bridge towards the capacitor)
+        I_F = 25, "i_f": input Real { unit: "A", start: 0.0 } => inputs.i_f_a;
     }
 
     // Outputs: the law's output after the last step.
@@ -109,6 +145,14 @@ fmu_common::variable_table! {
         FLAGS = 38, "flags": output Integer {} => out.flags.0 as i32;
         /// The string current the law used in the last step (last valid measurement)
         I_USED = 39, "I_used": output Real { unit: "A" } => state.i_a;
+        /// The command to the network, phasor: RMS amplitude (V_ref plus the line-drop
+        /// compensation)
+        V_CMD = 50, "V_cmd": output Real { unit: "V" } => cmd.v_rms_v;
+        /// The command to the network, phasor: phase (theta plus the compensation's lead)
+        THETA_CMD = 51, "theta_cmd": output Real { unit: "rad" } => cmd.theta_rad;
+        /// The command to the network, EMT: instantaneous voltage (v_ref plus the
+        /// compensation; fidelity 3: the double loop's bridge voltage)
+        V_CMD_INST = 52, "v_cmd": output Real { unit: "V" } => cmd.v_v;
     }
 }
 
@@ -120,11 +164,13 @@ pub(crate) fn check_scheme(value: i32) -> Result<(), String> {
     }
 }
 
-/// `fidelity`: 1 (phasor) or 2 (EMT).
+/// `fidelity`: 1 (phasor), 2 (EMT) or 3 (EMT with the double loop).
 pub(crate) fn check_fidelity(value: i32) -> Result<(), String> {
     match value {
-        1 | 2 => Ok(()),
-        _ => Err(format!("fidelity = {value}: 1 (phasor) or 2 (EMT)")),
+        1..=3 => Ok(()),
+        _ => Err(format!(
+            "fidelity = {value}: 1 (phasor), 2 (EMT) or 3 (EMT with the double loop)"
+        )),
     }
 }
 
@@ -135,6 +181,16 @@ impl DgControllerFmu {
             Ok(())
         } else {
             Err(format!("parameter value {value} is not finite"))
+        }
+    }
+
+    /// `u_max`: any value but NaN when set (`+INF` is no limit; the range is checked when
+    /// the unit is built).
+    fn not_nan(&self, value: f64) -> Result<(), String> {
+        if value.is_nan() {
+            Err("parameter value NaN".into())
+        } else {
+            Ok(())
         }
     }
 
@@ -169,8 +225,13 @@ impl DgControllerFmu {
         }
     }
 
-    /// The FMI name of a law parameter (`controller::LawError::BadParam` names the field).
-    pub(crate) fn fmi_name(law_field: &str) -> &str {
-        Self::table_field_owner(law_field).unwrap_or(law_field)
+    /// The FMI name of a law or double-loop parameter (`controller::LawError::BadParam` and
+    /// `controller::InnerError` name the field; `LineDrop::validate` names the line's).
+    pub(crate) fn fmi_name(field: &str) -> &str {
+        match field {
+            "r_line_ohm" => "R_line_comp",
+            "l_line_h" => "L_line_comp",
+            _ => Self::table_field_owner(field).unwrap_or(field),
+        }
     }
 }

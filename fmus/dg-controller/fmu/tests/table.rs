@@ -9,7 +9,7 @@ use dg_controller::{ControllerDefaults, DEFAULTS_FILE, TABLE_FILE};
 fn every_row_is_in_the_xml_and_reads_back_what_was_set() {
     let cfg =
         design::Config::from_toml_str(include_str!("../../../../examples/paper.toml")).unwrap();
-    let d = ControllerDefaults::from_config(&cfg);
+    let d = ControllerDefaults::from_config(&cfg).unwrap();
     let rows = dg_controller::variables(&d);
     let xml = model_description::to_xml(&dg_controller::model_description(&d).unwrap()).unwrap();
     let files = [
