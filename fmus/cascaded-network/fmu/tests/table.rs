@@ -28,7 +28,7 @@ fn every_row_is_in_the_xml_and_reads_back_what_was_set() {
             assert_eq!(r.vr, vr::dg(k, offset), "{}", r.name);
         }
     }
-    assert_eq!(fmu_names.len(), 10 + 13 * d.n());
+    assert_eq!(fmu_names.len(), 11 + 22 * d.n());
     let xml = model_description::to_xml(&cascaded_network::model_description(&d).unwrap()).unwrap();
     let files = [(NETWORK_FILE, d.to_json())];
     let dir = agreement::folder(
