@@ -13,7 +13,9 @@ def test_ssp_archive_holds_the_system_and_both_fmus(fmu_dir):
         names = set(z.namelist())
         ssd = z.read("SystemStructure.ssd").decode()
     assert {"SystemStructure.ssd", "resources/DgController.fmu", "resources/CascadedNetwork.fmu"} <= names
-    assert ssd.count("<ssd:Connection ") == 9 * 3
+    # The full wiring (fmus/cascaded-network/src/wiring.rs): 10 connections per DG, the
+    # commands V_cmd, theta_cmd, v_cmd and omega to the network, I, P, Q, v, i and i_f back.
+    assert ssd.count("<ssd:Connection ") == 10 * 3
     assert ssd.count('source="resources/DgController.fmu"') == 3
 
 
