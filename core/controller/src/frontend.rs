@@ -59,6 +59,18 @@ impl<R: Real> SogiStep<R> {
     }
 }
 
+/// A sample as the controller takes it: a non-finite value is replaced by zero, a finite one
+/// limited to ±[`SAMPLE_LIMIT`].
+#[inline(always)]
+pub(crate) fn clean_sample<R: Real>(x: R) -> R {
+    let lim = R::from_f64(SAMPLE_LIMIT);
+    if x.is_finite() {
+        x.clamp_to(-lim, lim)
+    } else {
+        R::ZERO
+    }
+}
+
 /// `tan(x)` for the small `x = ω dt / 2` of a sampled controller (|x| < 0.3: error < 1e-7
 /// relative; beyond, the series is still monotone and the SOGI stays stable).
 #[inline]
@@ -77,15 +89,7 @@ impl<R: Real> FrontEndState<R> {
         let half = R::from_f64(0.5);
         let c = tan_small(half * omega_rad_s * dt_s);
         let k = R::from_f64(SOGI_K);
-        let lim = R::from_f64(SAMPLE_LIMIT);
-        let clean = |x: R| {
-            if x.is_finite() {
-                x.clamp_to(-lim, lim)
-            } else {
-                R::ZERO
-            }
-        };
-        let (v, i) = (clean(v), clean(i));
+        let (v, i) = (clean_sample(v), clean_sample(i));
         let step = SogiStep::new(c, k);
         step.advance(&mut self.v_alpha, &mut self.v_beta, v);
         step.advance(&mut self.i_alpha, &mut self.i_beta, i);

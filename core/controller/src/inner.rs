@@ -28,7 +28,7 @@
 //! the closed-loop poles; this module only runs them. Like the law it never panics and gives
 //! finite outputs for any input.
 
-use crate::frontend::{tan_small, SAMPLE_LIMIT};
+use crate::frontend::{clean_sample, tan_small};
 use crate::real::Real;
 
 /// The double loop's gains. Units in the names.
@@ -184,14 +184,7 @@ impl<R: Real> InnerLoop<R> {
         s: &InnerSamples<R>,
     ) -> R {
         let g = &self.gains;
-        let lim = R::from_f64(SAMPLE_LIMIT);
-        let clean = |x: R| {
-            if x.is_finite() {
-                x.clamp_to(-lim, lim)
-            } else {
-                R::ZERO
-            }
-        };
+        let clean = clean_sample::<R>;
         let (v_ref, v_o, i_f, i_o) = (
             clean(v_ref_v),
             clean(s.v_o_v),
