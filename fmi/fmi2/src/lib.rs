@@ -10,6 +10,7 @@
 //! | [`variable`] | the attributes of a variable: [`BaseType`], [`Causality`], [`Variability`], [`Initial`], with their names in `modelDescription.xml` (and serde for the XML model, feature `serde`) |
 //! | [`rules`] | the standard's attribute rules: the allowed causality × variability combinations, the allowed and default values of `initial`, and which variables `fmi2Set*` may set in which instance state |
 //! | [`state`] | the instance states of the Co-Simulation state machine ([`State`]) and how a returned status moves an instance into *error* or *fatal* |
+//! | [`platform`] | the `binaries/` folder of each platform ([`Platform`]: from a target triple or the host) and its shared-library extension |
 //! | [`capabilities`] | the `<CoSimulation>` capability flags ([`Capabilities`]) with their XML attribute names |
 //!
 //! Section numbers refer to the FMI 2.0 standard ("Functional Mock-up Interface for Model
@@ -20,12 +21,14 @@
 
 pub mod abi;
 pub mod capabilities;
+pub mod platform;
 pub mod rules;
 pub mod state;
 pub mod status;
 pub mod variable;
 
 pub use capabilities::{Capabilities, Flag, FlagMut};
+pub use platform::Platform;
 pub use rules::{
     check_combination, default_initial, effective_initial, initial_rule, may_set, InitialRule,
 };

@@ -42,10 +42,15 @@ pub enum ImportError {
     UnsupportedFmiVersion { version: String },
     /// The description has no `<CoSimulation>` element.
     NotCoSimulation { model_name: String },
-    /// The `modelIdentifier` cannot name a file in `binaries/linux64/` (empty, a path
+    /// The `modelIdentifier` cannot name a file in `binaries/<platform>/` (empty, a path
     /// separator, a NUL byte, a leading dot).
     InvalidModelIdentifier { model_identifier: String },
-    /// `binaries/linux64/<modelIdentifier>.so` does not exist.
+    /// This importer was compiled for a platform that FMI names no `binaries/` folder for.
+    UnsupportedHost {
+        arch: &'static str,
+        os: &'static str,
+    },
+    /// `binaries/<platform>/<modelIdentifier>.<ext>` of this platform does not exist.
     MissingBinary {
         /// The path that was looked for, relative to the FMU root.
         expected: String,
@@ -118,6 +123,10 @@ impl fmt::Display for ImportError {
                 f,
                 "model \"{model_name}\" is not a Co-Simulation FMU: its modelDescription.xml \
                  has no <CoSimulation> element"
+            ),
+            ImportError::UnsupportedHost { arch, os } => write!(
+                f,
+                "this importer runs on {arch} {os}, for which FMI names no binaries/ folder"
             ),
             ImportError::InvalidModelIdentifier { model_identifier } => write!(
                 f,

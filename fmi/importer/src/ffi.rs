@@ -223,7 +223,7 @@ pub const FUNCTION_NAMES: [&str; 34] = [
 /// # Safety
 /// `F` must be the C function pointer type the FMI standard gives the symbol `name`.
 unsafe fn resolve<F: Copy>(
-    lib: &libloading::os::unix::Library,
+    lib: &libloading::Library,
     name: &'static str,
 ) -> Result<F, &'static str> {
     assert_eq!(
@@ -248,7 +248,7 @@ impl RawApi {
     /// # Safety
     /// The library must be an FMI 2.0 binary whose symbols have the standard's signatures, and
     /// the returned pointers must not be called after `lib` is closed.
-    pub(crate) unsafe fn load(lib: &libloading::os::unix::Library) -> Result<RawApi, &'static str> {
+    pub(crate) unsafe fn load(lib: &libloading::Library) -> Result<RawApi, &'static str> {
         macro_rules! table {
             ($($name:ident),* $(,)?) => {
                 RawApi {

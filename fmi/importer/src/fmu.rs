@@ -3,7 +3,6 @@
 use std::collections::HashMap;
 use std::ffi::CStr;
 use std::fs;
-use std::os::unix::ffi::OsStrExt;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicUsize;
 use std::sync::Arc;
@@ -16,8 +15,12 @@ use crate::archive::{extract, ExtractLimits};
 use crate::error::ImportError;
 use crate::ffi::RawApi;
 
-/// The platform folder of FMI 2.0 for x86_64 Linux.
-pub const PLATFORM_FOLDER: &str = "linux64";
+/// The platform this importer runs on: the `binaries/` folder it loads from
+/// (`linux64`, `win64`, `aarch64-linux`, …; [`fmi2::platform`]) and the library extension,
+/// from `cfg!(target_arch)` and `cfg!(target_os)`. `None` on a platform FMI has no folder for.
+pub fn host_platform() -> Option<fmi2::Platform> {
+    fmi2::Platform::host()
+}
 
 /// An opened FMU: extracted files, model description and loaded binary.
 ///
@@ -37,7 +40,7 @@ pub struct Fmu {
 pub(crate) struct FmuInner {
     pub(crate) api: RawApi,
     /// Closed before the extraction folder is removed (field order = drop order).
-    _library: libloading::os::unix::Library,
+    _library: libloading::Library,
     pub(crate) description: FmiModelDescription,
     pub(crate) by_name: HashMap<String, usize>,
     pub(crate) root: PathBuf,
@@ -115,7 +118,11 @@ impl Fmu {
                 model_identifier: id.clone(),
             });
         }
-        let rel = format!("binaries/{PLATFORM_FOLDER}/{id}.so");
+        let platform = host_platform().ok_or(ImportError::UnsupportedHost {
+            arch: std::env::consts::ARCH,
+            os: std::env::consts::OS,
+        })?;
+        let rel = platform.binary_path(id);
         let binary = root.join(&rel);
         if !binary.is_file() {
             return Err(ImportError::MissingBinary {
@@ -124,17 +131,7 @@ impl Fmu {
             });
         }
 
-        // SAFETY: loading a library runs its initialisers; an FMU binary is trusted code by the
-        // nature of FMI (the importer runs it anyway). RTLD_NOW surfaces unresolved symbols
-        // here; RTLD_LOCAL keeps its symbols out of the global namespace, so several FMUs
-        // exporting the same fmi2* names do not interfere.
-        let library = unsafe {
-            libloading::os::unix::Library::open(
-                Some(&binary),
-                libloading::os::unix::RTLD_NOW | libloading::os::unix::RTLD_LOCAL,
-            )
-        }
-        .map_err(|e| ImportError::Load {
+        let library = load_library(&binary).map_err(|e| ImportError::Load {
             path: binary.clone(),
             message: e.to_string(),
         })?;
@@ -200,7 +197,8 @@ impl Fmu {
         &self.inner.root
     }
 
-    /// The loaded binary, `binaries/linux64/<modelIdentifier>.so`.
+    /// The loaded binary, `binaries/<folder>/<modelIdentifier>.<ext>` of this platform
+    /// ([`host_platform`]).
     pub fn binary_path(&self) -> &Path {
         &self.inner.binary
     }
@@ -346,12 +344,69 @@ unsafe fn static_str(p: *const std::os::raw::c_char) -> String {
     }
 }
 
-/// The `file://` URI of an absolute path: every byte outside RFC 3986's unreserved set and `/`
-/// is percent-encoded (so spaces, `%`, `#`, `?` and non-ASCII names survive).
+/// Loads an FMU binary.
+#[cfg(unix)]
+fn load_library(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+    // SAFETY: loading a library runs its initialisers; an FMU binary is trusted code by the
+    // nature of FMI (the importer runs it anyway). RTLD_NOW surfaces unresolved symbols
+    // here; RTLD_LOCAL keeps its symbols out of the global namespace, so several FMUs
+    // exporting the same fmi2* names do not interfere.
+    unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(Into::into)
+}
+
+/// Loads an FMU binary.
+#[cfg(windows)]
+fn load_library(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    // SAFETY: as for unix: loading runs the DLL's initialisers (DllMain), trusted code by the
+    // nature of FMI. `LoadLibraryExW` resolves every import at load; the symbols of a DLL are
+    // private to it, so several FMUs exporting the same fmi2* names do not interfere. The
+    // path is absolute, so the DLL search order applies to its dependencies only.
+    unsafe { libloading::os::windows::Library::new(path) }.map(Into::into)
+}
+
+/// The bytes of a path to write into a `file://` URI, with `/` as the separator: the path
+/// itself on Unix; on Windows its UTF-8 form with `\\?\` removed, `\` turned into `/` and
+/// a `/` before a drive letter (`/C:/dir`), or `//server/share` for a UNC path.
+fn uri_path_bytes(path: &Path) -> Vec<u8> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        path.as_os_str().as_bytes().to_vec()
+    }
+    #[cfg(not(unix))]
+    {
+        windows_uri_path(&path.to_string_lossy()).into_bytes()
+    }
+}
+
+/// The URI path of a Windows path (see [`uri_path_bytes`]); a pure function of the text, so
+/// that it is tested on every host.
+#[cfg_attr(unix, allow(dead_code))]
+fn windows_uri_path(p: &str) -> String {
+    let p = p.replace('\\', "/");
+    let p = if let Some(unc) = p.strip_prefix("//?/UNC/") {
+        format!("//{unc}")
+    } else if let Some(local) = p.strip_prefix("//?/") {
+        local.to_string()
+    } else {
+        p
+    };
+    let b = p.as_bytes();
+    if b.len() >= 2 && b[0].is_ascii_alphabetic() && b[1] == b':' {
+        format!("/{p}")
+    } else {
+        p
+    }
+}
+
+/// The `file://` URI of an absolute path: every byte outside RFC 3986's unreserved set, `/`
+/// and (for a Windows drive, `file:///C:/dir`) `:` is percent-encoded (so spaces, `%`, `#`,
+/// `?` and non-ASCII names survive).
 pub fn file_uri(path: &Path) -> String {
     let mut s = String::from("file://");
-    for &b in path.as_os_str().as_bytes() {
-        if b.is_ascii_alphanumeric() || matches!(b, b'-' | b'.' | b'_' | b'~' | b'/') {
+    for b in uri_path_bytes(path) {
+        if b.is_ascii_alphanumeric() || matches!(b, b'-' | b'.' | b'_' | b'~' | b'/' | b':') {
             s.push(b as char);
         } else {
             s.push_str(&format!("%{b:02X}"));
@@ -362,14 +417,36 @@ pub fn file_uri(path: &Path) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::file_uri;
+    use super::{file_uri, windows_uri_path};
     use std::path::Path;
 
+    #[cfg(unix)]
     #[test]
     fn uri_encoding() {
         assert_eq!(
             file_uri(Path::new("/tmp/a b/100%/é/resources")),
             "file:///tmp/a%20b/100%25/%C3%A9/resources"
         );
+    }
+
+    #[cfg(windows)]
+    #[test]
+    fn uri_encoding() {
+        assert_eq!(
+            file_uri(Path::new(r"C:\Temp\a b\é\resources")),
+            "file:///C:/Temp/a%20b/%C3%A9/resources"
+        );
+    }
+
+    #[test]
+    fn windows_paths_become_uri_paths() {
+        for (path, want) in [
+            (r"C:\Users\x\fmu-1\resources", "/C:/Users/x/fmu-1/resources"),
+            (r"\\?\C:\Temp\fmu\resources", "/C:/Temp/fmu/resources"),
+            (r"\\?\UNC\server\share\fmu", "//server/share/fmu"),
+            (r"Z:\work\out", "/Z:/work/out"),
+        ] {
+            assert_eq!(windows_uri_path(path), want, "{path}");
+        }
     }
 }

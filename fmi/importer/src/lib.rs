@@ -2,7 +2,9 @@
 //!
 //! An FMI 2.0 **Co-Simulation** importer written in Rust, and a fixed-step co-simulation master
 //! ([`master`]). It loads any FMI 2.0 CS FMU the way a third-party tool does: unzip, read
-//! `modelDescription.xml`, `dlopen` `binaries/linux64/<modelIdentifier>.so`, resolve the 34
+//! `modelDescription.xml`, load the binary of the platform it runs on
+//! (`binaries/linux64/<modelIdentifier>.so`, `binaries/win64/<modelIdentifier>.dll`,
+//! `binaries/aarch64-linux/…`: [`host_platform`]), resolve the 34
 //! functions of the common and Co-Simulation API, instantiate with real callbacks.
 //!
 //! ```no_run
@@ -93,7 +95,7 @@ pub mod master;
 pub use archive::ExtractLimits;
 pub use error::{FmiError, ImportError};
 pub use fmi2::{Status, StatusKind};
-pub use fmu::{file_uri, Fmu, VarRef, PLATFORM_FOLDER};
+pub use fmu::{file_uri, host_platform, Fmu, VarRef};
 pub use instance::{FmuState, Instance, InstanceOptions};
 pub use logging::{orphan_log_records, take_orphan_log_records, LogCallback, LogRecord};
 pub use master::{Algorithm, System, Value};
