@@ -1,12 +1,13 @@
-//! Writing `.fmu` archives: `modelDescription.xml`, `binaries/linux64/<id>.so`, `resources/`
-//! and `documentation/index.html`, zipped deterministically (sorted entries, fixed times and
+//! Writing `.fmu` archives: `modelDescription.xml`, one binary per platform
+//! (`binaries/<folder>/<id>.<ext>`, [`crate::platforms`]), `resources/` and
+//! `documentation/index.html`, zipped deterministically (sorted entries, fixed times and
 //! permissions) so that the same inputs give the same bytes.
 
+use crate::platforms::{self, Plan};
 use design::Config;
 use dg_controller::{ControllerDefaults, DEFAULTS_FILE, TABLE_FILE};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// The cdylib of each FMU: (cargo package, library file stem, modelIdentifier).
 pub const DG_CONTROLLER: (&str, &str, &str) =
@@ -23,50 +24,39 @@ fn workspace_root() -> Option<PathBuf> {
     root.join("Cargo.toml").is_file().then_some(root)
 }
 
-/// The release cdylib of `package`: rebuilt with cargo when the source tree is at hand (so it
-/// is never stale), otherwise taken from beside this executable.
-pub fn cdylib(package: &str, stem: &str) -> Result<PathBuf, String> {
-    let file = format!("lib{stem}.so");
-    if let Some(root) = workspace_root() {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let status = Command::new(&cargo)
-            .args([
-                "build",
-                "--release",
-                "--quiet",
-                "-p",
-                package,
-                "--manifest-path",
-            ])
-            .arg(root.join("Cargo.toml"))
-            .status();
-        if let Ok(s) = status {
-            if !s.success() {
-                return Err(format!("`cargo build --release -p {package}` failed"));
-            }
-            let target = std::env::var_os("CARGO_TARGET_DIR")
-                .map(PathBuf::from)
-                .unwrap_or_else(|| root.join("target"));
-            let p = target.join("release").join(&file);
-            if p.is_file() {
-                return Ok(p);
-            }
+/// The binaries of both FMUs (DgController's, CascadedNetwork's) for `plan`: built with cargo
+/// when the source tree is at hand (so they are never stale), otherwise, for this machine's
+/// platform only, taken from beside this executable.
+pub fn cdylibs(plan: &Plan, log: &mut dyn FnMut(String)) -> Result<[Vec<u8>; 2], String> {
+    let t = &plan.target;
+    let files = [DG_CONTROLLER.1, CASCADED_NETWORK.1].map(|stem| t.cdylib_file(stem));
+    let dir = if let Some(root) = workspace_root() {
+        platforms::build(plan, &root, &[DG_CONTROLLER.0, CASCADED_NETWORK.0], log)?
+    } else {
+        let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+        let dir = exe.parent().map(Path::to_path_buf).unwrap_or_default();
+        if !t.is_host() || files.iter().any(|f| !dir.join(f).is_file()) {
             return Err(format!(
-                "cargo built {package} but {} is missing",
-                p.display()
+                "the {} FMU binaries {} are neither buildable here nor beside {}: run \
+                 `cargo build --release` in the cascade-fmu source tree",
+                t.name(),
+                files.join(", "),
+                exe.display()
             ));
         }
-    }
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let p = exe.parent().map(|d| d.join(&file)).unwrap_or_default();
-    if p.is_file() {
-        Ok(p)
-    } else {
-        Err(format!(
-            "the FMU binary {file} is neither buildable here nor beside {}: run `cargo build --release` in the cascade-fmu source tree",
-            exe.display()
-        ))
-    }
+        dir
+    };
+    let read = |f: &String| {
+        let p = dir.join(f);
+        std::fs::read(&p).map_err(|e| {
+            format!(
+                "platform {}: cargo built the FMUs but {} cannot be read: {e}",
+                t.name(),
+                p.display()
+            )
+        })
+    };
+    Ok([read(&files[0])?, read(&files[1])?])
 }
 
 /// Zips `entries` (path in the archive, bytes) deterministically.
@@ -121,16 +111,30 @@ pub fn dg_controller_doc(cfg: &Config) -> Result<String, String> {
     ))
 }
 
-/// The entries of `DgController.fmu` for a configuration and a binary.
-pub fn dg_controller_entries(cfg: &Config, so: &[u8]) -> Result<Vec<(String, Vec<u8>)>, String> {
+/// One binary of an FMU: its platform and bytes.
+pub type Binary<'a> = (fmi2::Platform, &'a [u8]);
+
+/// The archive entries of `binaries`: `binaries/<folder>/<id>.<ext>` each.
+fn binary_entries(id: &str, binaries: &[Binary]) -> Vec<(String, Vec<u8>)> {
+    binaries
+        .iter()
+        .map(|(p, bytes)| (p.binary_path(id), bytes.to_vec()))
+        .collect()
+}
+
+/// The entries of `DgController.fmu` for a configuration and its binaries.
+pub fn dg_controller_entries(
+    cfg: &Config,
+    binaries: &[Binary],
+) -> Result<Vec<(String, Vec<u8>)>, String> {
     let table = cfg.table().map_err(|e| e.to_string())?;
     let defaults = ControllerDefaults::from_config(cfg)?;
     let md = dg_controller::model_description(&defaults)?;
     let xml = model_description::to_xml(&md).map_err(|e| e.to_string())?;
     let doc = dg_controller_doc(cfg)?;
-    Ok(vec![
+    let mut entries = binary_entries(DG_CONTROLLER.2, binaries);
+    entries.extend([
         ("modelDescription.xml".into(), xml.into_bytes()),
-        ("binaries/linux64/DgController.so".into(), so.to_vec()),
         (
             format!("resources/{TABLE_FILE}"),
             (table.to_json() + "\n").into_bytes(),
@@ -140,7 +144,8 @@ pub fn dg_controller_entries(cfg: &Config, so: &[u8]) -> Result<Vec<(String, Vec
             (defaults.to_json() + "\n").into_bytes(),
         ),
         ("documentation/index.html".into(), doc.into_bytes()),
-    ])
+    ]);
+    Ok(entries)
 }
 
 /// `documentation/index.html` of CascadedNetwork.fmu.
@@ -159,21 +164,25 @@ pub fn cascaded_network_doc(cfg: &Config) -> Result<String, String> {
     ))
 }
 
-/// The entries of `CascadedNetwork.fmu` for a configuration and a binary.
-pub fn cascaded_network_entries(cfg: &Config, so: &[u8]) -> Result<Vec<(String, Vec<u8>)>, String> {
+/// The entries of `CascadedNetwork.fmu` for a configuration and its binaries.
+pub fn cascaded_network_entries(
+    cfg: &Config,
+    binaries: &[Binary],
+) -> Result<Vec<(String, Vec<u8>)>, String> {
     let d = cascaded_network::NetworkDefaults::from_config(cfg)?;
     let md = cascaded_network::model_description(&d)?;
     let xml = model_description::to_xml(&md).map_err(|e| e.to_string())?;
     let doc = cascaded_network_doc(cfg)?;
-    Ok(vec![
+    let mut entries = binary_entries(CASCADED_NETWORK.2, binaries);
+    entries.extend([
         ("modelDescription.xml".into(), xml.into_bytes()),
-        ("binaries/linux64/CascadedNetwork.so".into(), so.to_vec()),
         (
             format!("resources/{}", cascaded_network::NETWORK_FILE),
             (d.to_json() + "\n").into_bytes(),
         ),
         ("documentation/index.html".into(), doc.into_bytes()),
-    ])
+    ]);
+    Ok(entries)
 }
 
 /// The Real parameters of controller instance `i` beyond its start values: when the
@@ -247,19 +256,40 @@ pub fn system_json(cfg: &Config) -> Result<String, String> {
 }
 
 /// Builds `DIR/DgController.fmu`, `DIR/CascadedNetwork.fmu`, `DIR/system.json` and
-/// `DIR/microgrid.ssp`; returns the paths written. Everything is made in memory first: a
-/// failure writes nothing.
+/// `DIR/microgrid.ssp` with the binaries of this machine's platform, built with the normal
+/// toolchain ([`platforms::plan_host`]: the FMUs that `demo`, `simulate` and `bench` run
+/// here); returns the paths written.
 pub fn build_all(cfg: &Config, out: &Path) -> Result<Vec<PathBuf>, String> {
+    build_for(cfg, out, &[platforms::plan_host()?], &mut |_| {})
+}
+
+/// [`build_all`] with the binaries of every plan in `plans` (`cascade-fmu build
+/// --platforms`); `log` gets one line per platform built. Every binary is built, and
+/// everything made in memory, before anything is written: a failure writes nothing.
+pub fn build_for(
+    cfg: &Config,
+    out: &Path,
+    plans: &[Plan],
+    log: &mut dyn FnMut(String),
+) -> Result<Vec<PathBuf>, String> {
+    if plans.is_empty() {
+        return Err("no platform to build for".into());
+    }
+    let mut built: Vec<(fmi2::Platform, [Vec<u8>; 2])> = Vec::new();
+    for plan in plans {
+        built.push((plan.target.platform, cdylibs(plan, log)?));
+    }
+    let of = |k: usize| -> Vec<Binary> { built.iter().map(|(p, b)| (*p, &b[k][..])).collect() };
     let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     let mut fmus: Vec<(String, Vec<u8>)> = Vec::new();
-    for (pkg, stem, id) in [DG_CONTROLLER, CASCADED_NETWORK] {
-        let so_path = cdylib(pkg, stem)?;
-        let so = std::fs::read(&so_path)
-            .map_err(|e| format!("cannot read {}: {e}", so_path.display()))?;
-        let entries = if id == DG_CONTROLLER.2 {
-            dg_controller_entries(cfg, &so)?
+    for (k, id) in [DG_CONTROLLER.2, CASCADED_NETWORK.2]
+        .into_iter()
+        .enumerate()
+    {
+        let entries = if k == 0 {
+            dg_controller_entries(cfg, &of(0))?
         } else {
-            cascaded_network_entries(cfg, &so)?
+            cascaded_network_entries(cfg, &of(1))?
         };
         let bytes = zip_bytes(entries)?;
         fmus.push((format!("resources/{id}.fmu"), bytes.clone()));
@@ -285,4 +315,54 @@ pub fn build_all(cfg: &Config, out: &Path) -> Result<Vec<PathBuf>, String> {
         write_atomically(path, bytes)?;
     }
     Ok(files.into_iter().map(|(p, _)| p).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::platforms::Target;
+
+    fn paper() -> Config {
+        Config::from_toml_str(include_str!("../../examples/paper.toml")).unwrap()
+    }
+
+    #[test]
+    fn each_platform_s_binary_goes_to_its_folder_with_its_extension() {
+        let cfg = paper();
+        let targets = Target::all();
+        let bytes: Vec<Vec<u8>> = (0..targets.len()).map(|i| vec![i as u8; 3]).collect();
+        let bins: Vec<Binary> = targets
+            .iter()
+            .zip(&bytes)
+            .map(|(t, b)| (t.platform, &b[..]))
+            .collect();
+        for (id, entries) in [
+            ("DgController", dg_controller_entries(&cfg, &bins).unwrap()),
+            (
+                "CascadedNetwork",
+                cascaded_network_entries(&cfg, &bins).unwrap(),
+            ),
+        ] {
+            let binaries: Vec<(&str, &[u8])> = entries
+                .iter()
+                .filter(|(n, _)| n.starts_with("binaries/"))
+                .map(|(n, b)| (n.as_str(), &b[..]))
+                .collect();
+            assert_eq!(
+                binaries,
+                [
+                    (format!("binaries/linux64/{id}.so").as_str(), &[0u8; 3][..]),
+                    (format!("binaries/win64/{id}.dll").as_str(), &[1u8; 3][..]),
+                    (
+                        format!("binaries/aarch64-linux/{id}.so").as_str(),
+                        &[2u8; 3][..]
+                    ),
+                ]
+            );
+            // The same entries in any platform order zip to the same bytes.
+            let mut reversed = entries.clone();
+            reversed.reverse();
+            assert_eq!(zip_bytes(entries).unwrap(), zip_bytes(reversed).unwrap());
+        }
+    }
 }

@@ -23,7 +23,8 @@ pub mod table;
 pub enum Command {
     /// Optimal economic dispatch of the configured DGs at one load.
     Dispatch(dispatch::Args),
-    /// Package the FMUs for a configuration: DIR/DgController.fmu.
+    /// Package the FMUs for a configuration: DIR/DgController.fmu, DIR/CascadedNetwork.fmu,
+    /// DIR/system.json, DIR/microgrid.ssp, with binaries for each platform of --platforms.
     Build(build::Args),
     /// Run one DG's control law over a measurement sequence (CSV `t_s,I_a,P_w,Q_var`): the
     /// same computation as DgController.fmu in phasor fidelity.
@@ -77,8 +78,8 @@ impl<E: std::fmt::Display> From<E> for Failure {
     }
 }
 
-// `--config FILE --out DIR`: the arguments of `build` and `docs` (no doc comment: it would
-// become their help text).
+// `--config FILE --out DIR`: the arguments of `docs` (no doc comment: it would become its
+// help text).
 #[derive(clap::Args)]
 pub struct ConfigAndOut {
     #[arg(long)]
