@@ -196,6 +196,55 @@ fn fmus_with_controller(root: &Path, name: &str, bytes: &[u8]) -> PathBuf {
     d
 }
 
+/// Whether the normal toolchain has the standard library of `triple` (then a cross build
+/// needs no extra toolchain, and the refusal below cannot be provoked).
+fn has_std(triple: &str) -> bool {
+    let o = Command::new(std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into()))
+        .args(["--print", "target-libdir", "--target", triple])
+        .output()
+        .unwrap();
+    let dir = String::from_utf8_lossy(&o.stdout).trim().to_string();
+    std::fs::read_dir(dir).is_ok_and(|rd| {
+        rd.flatten()
+            .any(|e| e.file_name().to_string_lossy().starts_with("libstd-"))
+    })
+}
+
+#[test]
+fn bad_platform_lists_and_missing_toolchains_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fmus");
+    let config = common::example("paper.toml");
+    let build = |list: &str| {
+        Command::new(env!("CARGO_BIN_EXE_cascade-fmu"))
+            .args([os("build"), os("--config"), config.as_os_str()])
+            .args([os("--out"), out.as_os_str(), os("--platforms"), os(list)])
+            .env("TMPDIR", tmp.path())
+            .env_remove("CASCADE_FMU_CROSS_TOOLCHAIN")
+            .output()
+            .unwrap()
+    };
+    refused(
+        &build("linux64,darwin64"),
+        &["\"darwin64\"", "linux64, win64, aarch64-linux"],
+        tmp.path(),
+    );
+    refused(&build(""), &["unknown platform \"\""], tmp.path());
+    if !has_std("x86_64-pc-windows-gnu") {
+        refused(
+            &build("linux64,win64"),
+            &[
+                "platform win64 (x86_64-pc-windows-gnu)",
+                "rustup target add x86_64-pc-windows-gnu",
+                "CASCADE_FMU_CROSS_TOOLCHAIN",
+            ],
+            tmp.path(),
+        );
+    }
+    assert!(!out.exists(), "{} was written", out.display());
+}
+
 #[test]
 fn corrupt_fmus_for_the_importer_write_nothing() {
     let good_path = common::paper_fmus().join("DgController.fmu");

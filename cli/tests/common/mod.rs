@@ -10,14 +10,15 @@ pub fn example(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// `cascade-fmu build --config examples/paper.toml --out DIR`, once.
+/// `cascade-fmu build --config examples/paper.toml --out DIR --platforms linux64`, once.
 pub fn paper_fmus() -> &'static Path {
     static DIR: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
     &DIR.get_or_init(|| build_fmus(&example("paper.toml"))).1
 }
 
-/// `cascade-fmu build --config CONFIG --out DIR` into a fresh temporary directory: the
-/// directory (kept while the first is alive) and the FMUs' folder.
+/// `cascade-fmu build --config CONFIG --out DIR --platforms linux64` into a fresh temporary
+/// directory: the directory (kept while the first is alive) and the FMUs' folder. The tests
+/// run the FMUs here, so they need this machine's binaries only.
 #[allow(dead_code)]
 pub fn build_fmus(config: &Path) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
@@ -27,6 +28,7 @@ pub fn build_fmus(config: &Path) -> (tempfile::TempDir, PathBuf) {
         .arg(config)
         .arg("--out")
         .arg(&out)
+        .args(["--platforms", importer::host_platform().unwrap().folder])
         .output()
         .unwrap();
     assert!(
