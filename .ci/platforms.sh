@@ -107,19 +107,20 @@ done
 ls -l "$T"/x/*/binaries/*/* | awk '{print "  " $5 " bytes  " $NF}' | sed "s|$T/x/||"
 
 step "our master for Windows and ARM64 Linux (the cascade-fmu binary, rustc-web 1.96, -Zbuild-std)"
-# The same toolchain and flags as `cascade-fmu build` uses for these targets
-# (cascade_package::platforms), so the standard library built there is reused.
+# The same toolchain, flags and linkers as `cascade-fmu build` uses for these targets
+# (cascade_package::platforms: MinGW for Windows, zig for ARM64), so that the standard library
+# and the dependencies built there are reused.
 cross_cargo() {
   nice -n 10 env LD_LIBRARY_PATH="$RW/usr/lib/x86_64-linux-gnu" RUSTC="$RW/usr/bin/rustc" \
-    RUSTC_BOOTSTRAP=1 "CARGO_TARGET_$(echo "$1" | tr a-z- A-Z_)_LINKER=$2" \
-    "$RW/usr/bin/cargo" build --release --quiet -Zbuild-std=std,panic_unwind --target "$1" \
-    -p cascade-fmu --bin cascade-fmu
+    RUSTC_BOOTSTRAP=1 XDG_CACHE_HOME="$PWD/target/zig-cache" "$RW/usr/bin/cargo" "$@" \
+    --release --quiet -Zbuild-std=std,panic_unwind -p cascade-fmu --bin cascade-fmu
 }
 s=$(date +%s)
-cross_cargo x86_64-pc-windows-gnu x86_64-w64-mingw32-gcc
+CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=x86_64-w64-mingw32-gcc \
+  cross_cargo build --target x86_64-pc-windows-gnu
 echo "cascade-fmu.exe in $(($(date +%s) - s)) s"
 s=$(date +%s)
-cross_cargo aarch64-unknown-linux-gnu aarch64-linux-gnu-gcc
+cross_cargo zigbuild --target aarch64-unknown-linux-gnu.2.17
 echo "cascade-fmu for aarch64 in $(($(date +%s) - s)) s"
 W="$T/win" && rm -rf "$W" && mkdir -p "$W"
 cp target/x86_64-pc-windows-gnu/release/cascade-fmu.exe "$W/"
