@@ -166,8 +166,8 @@ pub enum DgModel {
 }
 
 impl DgModel {
-    /// The model of a DG when the configuration names none.
-    pub const DEFAULT: DgModel = DgModel::OpenLoop;
+    /// The model of a DG when the configuration names none: the paper's DG unit.
+    pub const DEFAULT: DgModel = DgModel::DoubleLoop;
 
     /// The configuration's name of the model.
     pub fn name(self) -> &'static str {
