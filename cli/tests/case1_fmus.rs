@@ -1,7 +1,7 @@
 //! The paper's Case 1 and 2 run by co-simulation of the packaged FMUs
 //! (`cascade-fmu simulate --engine fmu`): with 90 s per load the DGs reach the steady state
-//! the paper describes, in both fidelities; with the paper's 1 s per load they do not yet,
-//! and the summary says so.
+//! the paper describes, in both fidelities; with the paper's 1 s per load the default DG keeps
+//! them synchronised and the open-loop DG does not, and the summary says so.
 
 mod common;
 
@@ -28,15 +28,33 @@ fn simulate(
     scheme: &str,
     out: &std::path::Path,
 ) -> Vec<Value> {
+    simulate_with(
+        &common::example("paper.toml"),
+        common::paper_fmus(),
+        sc,
+        fidelity,
+        scheme,
+        out,
+    )
+}
+
+fn simulate_with(
+    config: &std::path::Path,
+    fmus: &std::path::Path,
+    sc: &std::path::Path,
+    fidelity: &str,
+    scheme: &str,
+    out: &std::path::Path,
+) -> Vec<Value> {
     let o = Command::new(env!("CARGO_BIN_EXE_cascade-fmu"))
         .args(["simulate", "--engine", "fmu", "--config"])
-        .arg(common::example("paper.toml"))
+        .arg(config)
         .arg("--scenario")
         .arg(sc)
         .args(["--fidelity", fidelity, "--scheme", scheme, "--out"])
         .arg(out)
         .arg("--fmus")
-        .arg(common::paper_fmus())
+        .arg(fmus)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -120,15 +138,43 @@ fn case1_steady_state_through_the_fmus_both_fidelities() {
     }
 }
 
+/// With the paper's 1 s per load (`examples/paper-case1.toml`), the default DG (the double
+/// loop) keeps the DGs, started in phase, synchronised through the load steps: the spread at
+/// the end of each interval is at most 1e-4 Hz (docs/design.md §11.7). The open-loop DG, with
+/// its filter in the string, is not synchronised at any interval's end, and the summary says
+/// so.
 #[test]
-fn paper_timing_is_reported_as_not_synchronised() {
+fn paper_timing_synchronised_by_default_and_not_with_the_open_loop_dg() {
     let tmp = tempfile::tempdir().unwrap();
-    let opt = simulate(
-        &common::example("paper-case1.toml"),
+    let sc = common::example("paper-case1.toml");
+    let opt = simulate(&sc, "emt", "optimal", &tmp.path().join("emt"));
+    for o in &opt {
+        let spread = o["f_spread_hz"].as_f64().unwrap();
+        eprintln!(
+            "double loop, EMT, [{}, {}] s: spread {spread:.2e} Hz",
+            o["t_start"], o["t_end"]
+        );
+        assert!(spread <= 1e-4, "{spread}");
+    }
+    let cfg = common::paper_config_with("dg_model = \"open-loop\"");
+    let (_keep, fmus) = common::build_fmus(cfg.path());
+    let open = simulate_with(
+        cfg.path(),
+        &fmus,
+        &sc,
         "emt",
         "optimal",
-        &tmp.path().join("emt"),
+        &tmp.path().join("open"),
     );
-    assert!(opt.iter().all(|o| o["synchronised"] == Value::Bool(false)));
-    assert!(opt[0]["f_spread_hz"].as_f64().unwrap() > 1e-4);
+    for o in &open {
+        let spread = o["f_spread_hz"].as_f64().unwrap();
+        eprintln!(
+            "open loop, EMT, [{}, {}] s: spread {spread:.2e} Hz",
+            o["t_start"], o["t_end"]
+        );
+        assert!(
+            o["synchronised"] == Value::Bool(false) && spread > 1e-4,
+            "{spread}"
+        );
+    }
 }

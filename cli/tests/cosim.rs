@@ -121,16 +121,20 @@ fn time_to_synchronise(plant: &Plant, sc: &Scenario, tol: f64) -> (f64, sim::Sna
 }
 
 /// The phase-rate option synchronises the DGs faster from start-up at Case 1's first load
-/// (Table 1's filters), and they reach the paper's operating point: equal frequencies
+/// (the open-loop DG with Table 1's filters, whose equilibrium phases differ by tenths of a
+/// radian, so DGs started in phase must travel; the default double loop starts them at its
+/// equilibrium), and they reach the paper's operating point: equal frequencies
 /// `f_min + h·ΣP/S_base` and shares `P_i/ΣP = φ_i`. The frequency spread itself is larger at
 /// first: the term multiplies every DG's slip by `1/(1 − k_psi)`, which is what speeds up
 /// the phase modes.
 #[test]
 fn phase_rate_option_synchronises_faster_to_the_same_point() {
-    let cfg_file = common::paper_config_with("k_psi = 0.6");
-    let on = Plant::new(design::Config::from_file(cfg_file.path()).unwrap()).unwrap();
-    let off =
-        Plant::new(design::Config::from_file(&common::example("paper.toml")).unwrap()).unwrap();
+    let plant = |lines: &str| {
+        let file = common::paper_config_with(lines);
+        Plant::new(design::Config::from_file(file.path()).unwrap()).unwrap()
+    };
+    let on = plant("dg_model = \"open-loop\"\nk_psi = 0.6");
+    let off = plant("dg_model = \"open-loop\"");
     let sc = Scenario::from_toml_str(
         "[run]\nt_end_s = 60.0\ndt_s = 1e-3\n[[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n",
     )
@@ -300,12 +304,12 @@ fn both_engines_agree_for_every_dg_model_and_the_line_drop_compensation() {
     let scenario = short_case1();
     let mut results = Vec::new();
     for (label, lines) in [
-        ("double-loop", "dg_model = \"double-loop\""),
+        ("open-loop", "dg_model = \"open-loop\""),
         ("ideal", "dg_model = \"ideal\""),
         ("line-drop", "line_drop_compensation = true"),
         (
-            "double-loop + line-drop",
-            "dg_model = \"double-loop\"\nline_drop_compensation = true",
+            "open-loop + line-drop",
+            "dg_model = \"open-loop\"\nline_drop_compensation = true",
         ),
     ] {
         let cfg = common::paper_config_with(lines);

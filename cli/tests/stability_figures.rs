@@ -34,10 +34,13 @@ fn sweep_json_and_plots() {
         let svg = std::fs::read_to_string(&files[2]).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("Root locus"));
     }
-    // A point without an equilibrium has no eigenvalues to draw: the files are still written.
+    // A point without an equilibrium (the open-loop DG under a resistive load) has no
+    // eigenvalues to draw: the files are still written.
     let mut req = stability::SweepRequest::paper(SweepKind::Load, Model::Paper, 1);
     (req.from, req.to) = (12.0, 12.0);
-    let res = stability::run_sweep(&paper(), &req).unwrap();
+    let mut open_loop = paper();
+    open_loop.set_dg_model(design::DgModel::OpenLoop);
+    let res = stability::run_sweep(&open_loop, &req).unwrap();
     assert!(res.points[0].eigenvalues.is_empty());
     assert_eq!(write_sweep(&res, dir.path()).unwrap().len(), 3);
 }

@@ -142,9 +142,10 @@ fn every_row_equals_a_single_simulate_run() {
         assert!(num(&rows[b], "share_error") < num(&rows[a], "share_error"));
         assert!(num(&rows[b], "tau_slowest_s") < num(&rows[a], "tau_slowest_s"));
     }
-    // The paper's first load: the slowest mode of about 9.3 s (README, stability).
+    // The paper's first load: the slowest mode of about 7.0 s with the default double loop
+    // (README, stability; 9.26 s with the open-loop DG, docs/design.md §11.7).
     let tau = num(&rows[0], "tau_slowest_s");
-    assert!((tau - 9.26).abs() < 0.05, "{tau}");
+    assert!((tau - 7.02).abs() < 0.05, "{tau}");
 }
 
 #[test]

@@ -154,8 +154,10 @@ fn curves(p: &Plant) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 #[test]
 fn a_dg_at_p_max_holds_its_limit_and_the_others_share_the_rest() {
     let p = plant(&paper_text());
-    // DG2 (the cheapest at high load) reaches p_max_w from I = 23.6 A on.
-    let (s, flags) = steady(&p, 2.0);
+    // DG2 (the cheapest at high load) reaches p_max_w from I = 23.6 A on; the table ends at
+    // Σ p_max_w / V_PCC = 27.3 A. A 3.7 Ω load at power factor 0.965 draws a current in between.
+    let (s, flags) = steady(&p, 3.7);
+    assert!((23.6..27.2).contains(&s.i_rms_a), "I = {} A", s.i_rms_a);
     assert_eq!(
         flags & Flags::ABOVE_TABLE,
         0,
@@ -210,7 +212,7 @@ fn an_overload_that_drives_f_to_f_max_is_clamped_there() {
     // 0.6·3 = 50.8 Hz at rated load (accepted); a 1.35 Ω load draws 3.3 kW, beyond 51 Hz.
     let text = paper_text()
         .replace("h_hz_per_pu = 0.1", "h_hz_per_pu = 0.6")
-        .replace("w_c_rad_s", "inner_voltage_loop = true\nw_c_rad_s");
+        .replace("w_c_rad_s", "dg_model = \"ideal\"\nw_c_rad_s");
     let p = plant(&text);
     let (s, flags) = steady(&p, 1.35);
     assert!(flags & Flags::FREQ_HIGH != 0, "flags {flags:#x}");

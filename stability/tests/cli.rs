@@ -43,9 +43,12 @@ fn sweep_json() {
             assert_eq!(p["stable"], true);
         }
     }
-    // Points without an equilibrium stay in the output, with the reason.
+    // Points without an equilibrium (the open-loop DG under a resistive load, docs/design.md
+    // §11.1) stay in the output, with the reason.
+    let mut open_loop = paper();
+    open_loop.set_dg_model(design::DgModel::OpenLoop);
     let res = stability_command(
-        &paper(),
+        &open_loop,
         "load",
         Some(12.0),
         Some(12.0),

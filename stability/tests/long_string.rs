@@ -98,9 +98,20 @@ fn a_thousand_dg_string() {
         assert_eq!(r.states, 3000);
         assert_eq!(r.zero_count, 1);
         assert!(r.stable);
-        // The 3-DG string's slow eigenvalue, −0.13737 /s: the 1000 DGs are 334 + 333 + 333
-        // copies, so only nearly the paper's system.
+        // Near the 3-DG string's slow eigenvalue: the 1000 DGs are 334 + 333 + 333 copies, so
+        // only nearly the paper's system.
+        let short = analyse(
+            &Microgrid::new(&paper_lossless(), SchemeKind::Optimal).unwrap(),
+            &resistive(12.0),
+            model,
+            &AnalysisOptions::default(),
+        )
+        .unwrap();
+        let s0 = short.spectrum.slowest().unwrap().re;
         let s = r.slowest.unwrap();
-        assert!((s[0] + 0.13737).abs() < 1e-4 && s[1].abs() < 1e-9, "{s:?}");
+        assert!(
+            (s[0] - s0).abs() < 1e-3 * s0.abs() && s[1].abs() < 1e-9,
+            "{s:?} vs {s0}"
+        );
     }
 }

@@ -72,52 +72,82 @@ fn paper_sweeps_one_zero_eigenvalue_rest_stable_both_models() {
     }
 }
 
-/// The eigenvalues at 18, 12 and 6 Ω (lossless filters, w_c = 100π) — printed for the record —
-/// and the slowest mode's time constant. The phase modes speed up as the load grows (18 Ω:
-/// τ = 15.9 s, 6 Ω: 2.1 s), while the filter pair moves right (−314.10 → −313.68 /s): that
-/// is the "slower dynamics as the load increases" of Fig. 2's caption. For three DGs with
-/// lossless filters the two phase modes coincide (`M = κ(1Vᵀ − ΣV·I)` has one non-zero
-/// eigenvalue, n − 1 times).
+/// The eigenvalues at 18, 12 and 6 Ω (w_c = 100π) — printed for the record — and the slowest
+/// mode's time constant, for the default DG (the double loop, Table 1's filters) and for the
+/// open-loop DG with lossless filters. The phase modes speed up as the load grows, in both:
+/// not the "slower dynamics as the load increases" of Fig. 2's caption (docs/design.md §11.4).
+/// For three DGs the two phase modes coincide (`M = κ(1Vᵀ − ΣV·I)` has one non-zero
+/// eigenvalue, n − 1 times). With the double loop the DG's voltage is its capacitor's, behind
+/// an output impedance of milliohms: the modes are those of eqs. (3)–(7) with only the lines
+/// in the string, slower than the open-loop DG's, whose filter inductor adds to the string's.
 #[test]
 fn eigenvalues_at_18_12_6_ohm() {
-    let cfg = paper_lossless();
-    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
-    let mut taus = Vec::new();
-    for r in [18.0, 12.0, 6.0] {
-        for model in [Model::Paper, Model::Full] {
-            let a = analyse(&sys, &resistive(r), model, &AnalysisOptions::default()).unwrap();
-            let s = a.spectrum.slowest().unwrap();
-            println!(
-                "{r} Ω {}: f = {:.5} Hz, I = {:.4} A, P = {:.1} W; eigenvalues {}; slowest τ = {:.3} s",
-                model.name(),
-                a.op.f_hz,
-                a.op.i_a,
-                a.op.p_total_w,
-                fmt_eigs(&a.spectrum.eigenvalues()),
-                s.time_constant_s.unwrap()
-            );
-            // The rotational mode's eigenvector is the common phase shift.
-            assert!(a.spectrum.rotation_alignment.unwrap() > 1.0 - 1e-9);
-            if model == Model::Paper {
-                taus.push(s.time_constant_s.unwrap());
+    for (name, cfg, expect) in [
+        (
+            "double loop, Table 1 filters",
+            paper(),
+            [32.42, 14.48, 3.740],
+        ),
+        (
+            "open loop, lossless filters",
+            paper_open_loop_lossless(),
+            [15.95, 7.28, 2.08],
+        ),
+    ] {
+        let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
+        let mut taus = Vec::new();
+        for r in [18.0, 12.0, 6.0] {
+            for model in [Model::Paper, Model::Full] {
+                let a = analyse(&sys, &resistive(r), model, &AnalysisOptions::default()).unwrap();
+                let s = a.spectrum.slowest().unwrap();
+                println!(
+                    "{name}, {r} Ω {}: f = {:.5} Hz, I = {:.4} A, P = {:.1} W; eigenvalues {}; slowest τ = {:.3} s",
+                    model.name(),
+                    a.op.f_hz,
+                    a.op.i_a,
+                    a.op.p_total_w,
+                    fmt_eigs(&a.spectrum.eigenvalues()),
+                    s.time_constant_s.unwrap()
+                );
+                // The rotational mode's eigenvector is the common phase shift.
+                assert!(a.spectrum.rotation_alignment.unwrap() > 1.0 - 1e-9);
+                if model == Model::Paper {
+                    taus.push(s.time_constant_s.unwrap());
+                }
+            }
+        }
+        assert!(taus[0] > taus[1] && taus[1] > taus[2], "{name}: {taus:?}");
+        for (t, e) in taus.iter().zip(expect) {
+            assert!((t - e).abs() < 3e-3 * e, "{name}: τ {taus:?} vs {expect:?}");
+        }
+    }
+}
+
+/// With the open-loop DG (`dg_model = "open-loop"`: Table 1's filter resistance R_f = 0.4 Ω in
+/// every DG in the string) the paper's resistive loads have no synchronous equilibrium: the
+/// branch from the lossless circuit folds before the full resistance is reached, and the sweep
+/// says so point by point. The native simulation agrees: at 12 Ω the DGs never lock — DG 1
+/// slips a full turn against the others (docs/design.md §11.1). The default double loop, whose
+/// voltage loop holds the capacitor voltage whatever `R_f`, has a stable equilibrium at every
+/// point of both sweeps.
+#[test]
+fn table1_filters_have_no_equilibrium_under_resistive_loads_and_the_simulation_slips() {
+    for model in [Model::Paper, Model::Full] {
+        for kind in [SweepKind::Load, SweepKind::Wc] {
+            let res = run_sweep(&paper(), &SweepRequest::paper(kind, model, 7)).unwrap();
+            for p in &res.points {
+                assert!(
+                    p.equilibrium && p.stable,
+                    "double loop {} {}: {:?}",
+                    model.name(),
+                    kind.name(),
+                    p.error
+                );
+                assert_eq!(p.eigenvalues.len(), 9);
             }
         }
     }
-    assert!(taus[0] > taus[1] && taus[1] > taus[2], "{taus:?}");
-    assert!(
-        (taus[0] - 15.95).abs() < 0.05
-            && (taus[1] - 7.28).abs() < 0.02
-            && (taus[2] - 2.08).abs() < 0.01
-    );
-}
-
-/// With Table 1's filter resistance (R_f = 0.4 Ω in every DG) the paper's resistive loads have
-/// no synchronous equilibrium: the branch from the lossless circuit folds before the full
-/// resistance is reached, and the sweep says so point by point. The native simulation agrees:
-/// at 12 Ω the DGs never lock — DG 1 slips a full turn against the others.
-#[test]
-fn table1_filters_have_no_equilibrium_under_resistive_loads_and_the_simulation_slips() {
-    let cfg = paper();
+    let cfg = paper_open_loop();
     for model in [Model::Paper, Model::Full] {
         let res = run_sweep(&cfg, &SweepRequest::paper(SweepKind::Load, model, 7)).unwrap();
         for p in &res.points {
@@ -162,19 +192,20 @@ fn table1_filters_have_no_equilibrium_under_resistive_loads_and_the_simulation_s
     assert!(wrapped && spread_late > 1e-3);
 }
 
-/// At the paper's Case 1 loads (power factor 0.965) Table 1's filters do have a stable
-/// synchronous equilibrium, with phase differences of tenths of a radian.
+/// At the paper's Case 1 loads (power factor 0.965) Table 1's filters have a stable synchronous
+/// equilibrium with either DG model: with the double loop the DGs are in phase (within 1e-3
+/// rad), with the open-loop DG they differ by tenths of a radian.
 #[test]
 fn case1_loads_are_stable_with_table1_filters() {
-    let cfg = paper();
-    let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
-    for load in case1(&cfg) {
-        for model in [Model::Paper, Model::Full] {
-            let a = analyse(&sys, &load, model, &AnalysisOptions::default()).unwrap();
-            assert_eq!(a.spectrum.zero_count(1e-9), 1);
-            assert!(a.spectrum.stable_but_rotation());
-            let s = a.spectrum.slowest().unwrap();
-            println!(
+    for (open_loop, cfg) in [(false, paper()), (true, paper_open_loop())] {
+        let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
+        for load in case1(&cfg) {
+            for model in [Model::Paper, Model::Full] {
+                let a = analyse(&sys, &load, model, &AnalysisOptions::default()).unwrap();
+                assert_eq!(a.spectrum.zero_count(1e-9), 1);
+                assert!(a.spectrum.stable_but_rotation());
+                let s = a.spectrum.slowest().unwrap();
+                println!(
                 "R = {:.3} Ω, L = {:.2} mH, {}: δ = {:.4?} rad, f = {:.5} Hz, slowest {:.6} (τ = {:.3} s); {}",
                 load.r_ohm,
                 1e3 * load.l_h,
@@ -185,7 +216,12 @@ fn case1_loads_are_stable_with_table1_filters() {
                 s.time_constant_s.unwrap(),
                 fmt_eigs(&a.spectrum.eigenvalues())
             );
-            assert!(a.op.delta_rad[2] > 0.1);
+                if open_loop {
+                    assert!(a.op.delta_rad[2] > 0.1);
+                } else {
+                    assert!(a.op.delta_rad.iter().all(|d| d.abs() < 1e-3));
+                }
+            }
         }
     }
 }

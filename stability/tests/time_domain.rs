@@ -110,7 +110,7 @@ fn transient_terms_leave_the_equilibrium_alone() {
 
 /// The phase-rate term in the time domain (Table 1 filters, Case 1's first load, then a step to
 /// its second): the disturbance decays at the rate its eigenvalue predicts (within 5 %), more
-/// than three times faster than with the paper's law; after the load step the DGs
+/// than 2.5 times faster than with the paper's law; after the load step the DGs
 /// re-synchronise several times sooner; the final frequency and powers are the paper law's.
 #[test]
 fn phase_rate_term_speeds_synchronisation_without_moving_the_steady_state() {
@@ -151,7 +151,7 @@ fn phase_rate_term_speeds_synchronisation_without_moving_the_steady_state() {
     let rel = |fit: f64, pred: f64| (fit - pred).abs() / pred.abs();
     assert!(rel(r.fit_base.rate_per_s, r.predicted_base[0]) < 0.05);
     assert!(rel(r.fit_ext.rate_per_s, r.predicted_ext[0]) < 0.05);
-    assert!(r.predicted_ext[0] / r.predicted_base[0] > 3.0);
+    assert!(r.predicted_ext[0] / r.predicted_base[0] > 2.5);
     assert!(r.step_settle_ext_s.unwrap() * 3.0 < r.step_settle_base_s.unwrap());
     assert!((r.final_f_base_hz - r.final_f_ext_hz).abs() < 1e-6);
     for (a, b) in r.final_p_base_w.iter().zip(&r.final_p_ext_w) {

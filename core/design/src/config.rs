@@ -612,7 +612,16 @@ impl Config {
     /// from its filter with `[grid.inner]`'s targets, or `[grid.inner]`'s gains, checked
     /// (`design::inner`). An error names `grid.inner` (or the missing filter key) and why.
     pub fn inner_gains(&self, i: usize) -> Result<InnerGains<f64>, ConfigError> {
-        let f = self.filter(i)?;
+        let f = self.filter(i).map_err(|e| ConfigError {
+            key: e.key,
+            message: format!(
+                "{}: dg_model = \"{}\" (the default) regulates the LC filter's capacitor \
+                 voltage and designs its gains from the filter; give l_f_h, r_f_ohm, c_f_f and \
+                 r_d_ohm, or choose dg_model = \"ideal\"",
+                e.message,
+                DgModel::DoubleLoop.name()
+            ),
+        })?;
         let filter = LcFilter {
             l_f_h: f.l_f_h,
             r_f_ohm: f.r_f_ohm,

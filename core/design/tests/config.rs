@@ -2,7 +2,8 @@
 
 use design::Config;
 
-const GOOD: &str = r#"
+/// A minimal configuration without the LC filter.
+const NO_FILTER: &str = r#"
 [grid]
 v_pcc_v = 110.0
 f_min_hz = 49.0
@@ -22,31 +23,58 @@ cost = { piecewise = [[0.0, 0.0], [500.0, 50.0], [1000.0, 150.0]] }
 p_max_w = 1000.0
 "#;
 
+/// A minimal configuration: the default double loop needs the filter it regulates.
+const FILTER: &str = "l_f_h = 1.5e-3\nr_f_ohm = 0.4\nc_f_f = 20e-6\nr_d_ohm = 3.3\n";
+
+fn good() -> String {
+    NO_FILTER.replace(
+        "w_c_rad_s = 314.159\n",
+        &format!("w_c_rad_s = 314.159\n{FILTER}"),
+    )
+}
+
 fn err(text: &str) -> String {
     Config::from_toml_str(text).unwrap_err().to_string()
 }
 
 #[test]
 fn good_config_with_defaults() {
-    let c = Config::from_toml_str(GOOD).unwrap();
+    let c = Config::from_toml_str(&good()).unwrap();
     assert_eq!(c.dg[0].p_min_w, 0.0);
     assert!((c.i_min_a() - 0.01 * 2000.0 / 110.0).abs() < 1e-12);
     assert_eq!(c.f_nom_hz(), 50.0);
     assert_eq!(c.grid.phi_min, 1e-3);
+    assert_eq!(c.filter(0).unwrap().l_f_h, 1.5e-3);
+    // The default double loop needs the filter it regulates: one line naming the key, the
+    // model and the way out.
+    let e = err(NO_FILTER);
+    assert!(
+        e.starts_with("dg[0].l_f_h: missing")
+            && e.contains("\"double-loop\" (the default)")
+            && e.contains("dg_model = \"ideal\""),
+        "{e}"
+    );
+    assert!(!e.contains('\n'));
+    let ideal = NO_FILTER.replace(
+        "w_c_rad_s = 314.159\n",
+        "w_c_rad_s = 314.159\ndg_model = \"ideal\"\n",
+    );
+    let c = Config::from_toml_str(&ideal).unwrap();
     assert!(c.filter(0).unwrap_err().to_string().contains("dg[0].l_f_h"));
+    assert_eq!(c.network_filter(0).unwrap().l_f_h, 0.0);
     assert!(c.table().unwrap().exact);
 }
 
 #[test]
 fn unknown_keys_are_named() {
-    let e = err(&GOOD.replace("v_pcc_v", "v_pcc"));
+    let e = err(&good().replace("v_pcc_v", "v_pcc"));
     assert!(e.contains("v_pcc"), "{e}");
-    let e = err(&GOOD.replace(
+    let e = err(&good().replace(
         "p_max_w = 1000.0\n\n[[dg]]",
         "p_max_w = 1000.0\nq_max = 5.0\n\n[[dg]]",
     ));
     assert!(e.starts_with("dg[0]") && e.contains("q_max"), "{e}");
-    let e = err(&GOOD.replace("cost = { a = 0.25 }", "cost = { a = 0.25, d = 1.0 }"));
+    let e = err(&good().replace("cost = { a = 0.25 }", "cost = { a = 0.25, d = 1.0 }"));
     assert!(e.contains("dg[0].cost") && e.contains("`d`"), "{e}");
 }
 
@@ -74,8 +102,8 @@ fn bad_values_are_named() {
         ("name = \"B\"", "name = \"A\"", "dg[1].name"),
     ];
     for (from, to, key) in cases {
-        let text = GOOD.replacen(from, to, 1);
-        assert_ne!(text, GOOD, "{from}");
+        let text = good().replacen(from, to, 1);
+        assert_ne!(text, good(), "{from}");
         let e = err(&text);
         assert!(e.starts_with(key), "{to}: `{e}` does not start with {key}");
         assert!(!e.contains('\n'), "one line: {e}");
@@ -84,14 +112,14 @@ fn bad_values_are_named() {
 
 #[test]
 fn inverted_limits_and_missing_keys() {
-    let e = err(&GOOD.replacen("p_max_w = 1000.0", "p_min_w = 900.0\np_max_w = 100.0", 1));
+    let e = err(&good().replacen("p_max_w = 1000.0", "p_min_w = 900.0\np_max_w = 100.0", 1));
     assert!(
         e.starts_with("dg[0].p_min_w") && e.contains("inverted"),
         "{e}"
     );
-    let e = err(&GOOD.replacen("p_max_w = 1000.0", "", 1));
+    let e = err(&good().replacen("p_max_w = 1000.0", "", 1));
     assert!(e.starts_with("dg[0]") && e.contains("p_max_w"), "{e}");
-    let e = err(&GOOD.replace("w_c_rad_s = 314.159\n", ""));
+    let e = err(&good().replace("w_c_rad_s = 314.159\n", ""));
     assert!(e.starts_with("grid") && e.contains("w_c_rad_s"), "{e}");
     let e = err("[grid]\nv_pcc_v = 1\n[[dg]]\nname=");
     assert!(e.contains("line 4"), "{e}");
@@ -101,13 +129,13 @@ fn inverted_limits_and_missing_keys() {
 #[test]
 fn frequency_range_must_hold_rated_load() {
     // f_min + h·ΣP_max/S_base = 49 + 1.5·2 = 52 Hz > 51 Hz.
-    let e = err(&GOOD.replace("h_hz_per_pu = 0.1", "h_hz_per_pu = 1.5"));
+    let e = err(&good().replace("h_hz_per_pu = 0.1", "h_hz_per_pu = 1.5"));
     assert!(e.starts_with("grid.h_hz_per_pu") && e.contains("52"), "{e}");
 }
 
 #[test]
 fn inner_voltage_loop_removes_the_filter_from_the_network() {
-    let with = GOOD.replace(
+    let with = NO_FILTER.replace(
         "w_c_rad_s = 314.159\n",
         "w_c_rad_s = 314.159\nl_f_h = 1e-3\nr_f_ohm = 0.1\nc_f_f = 1e-5\nr_d_ohm = 2.0\n",
     );
@@ -133,16 +161,16 @@ fn inner_voltage_loop_removes_the_filter_from_the_network() {
 #[test]
 fn dg_model_by_grid_per_dg_and_by_its_older_name() {
     use design::DgModel;
-    let c = Config::from_toml_str(GOOD).unwrap();
+    let c = Config::from_toml_str(&good()).unwrap();
     assert_eq!(c.dg_model(0), DgModel::DEFAULT);
     // A double loop needs the filter it regulates; its gains are designed from it.
     let filter = "l_f_h = 1.5e-3\nr_f_ohm = 0.4\nc_f_f = 20e-6\nr_d_ohm = 3.3\n";
-    let e = err(&GOOD.replace(
+    let e = err(&NO_FILTER.replace(
         "w_c_rad_s = 314.159\n",
         "w_c_rad_s = 314.159\ndg_model = \"double-loop\"\n",
     ));
     assert!(e.starts_with("dg[0].l_f_h: missing"), "{e}");
-    let grid = GOOD.replace(
+    let grid = NO_FILTER.replace(
         "w_c_rad_s = 314.159\n",
         &format!("w_c_rad_s = 314.159\ndg_model = \"double-loop\"\n{filter}"),
     );
@@ -174,7 +202,7 @@ fn dg_model_by_grid_per_dg_and_by_its_older_name() {
     assert_eq!(c.dg_model(1), DgModel::DoubleLoop);
     // The older name, alone, is an alias.
     for (old, m) in [("true", DgModel::Ideal), ("false", DgModel::OpenLoop)] {
-        let text = GOOD.replace(
+        let text = good().replace(
             "w_c_rad_s = 314.159\n",
             &format!("w_c_rad_s = 314.159\ninner_voltage_loop = {old}\n"),
         );
@@ -192,7 +220,7 @@ fn dg_model_by_grid_per_dg_and_by_its_older_name() {
     );
     assert!(!e.contains('\n'));
     // An unknown model names the key and the choices.
-    let e = err(&GOOD.replace(
+    let e = err(&good().replace(
         "w_c_rad_s = 314.159\n",
         "w_c_rad_s = 314.159\ndg_model = \"double\"\n",
     ));
@@ -211,11 +239,11 @@ fn quoted_newlines_in_bad_input_keep_errors_on_one_line() {
     assert!(!e.contains('\n') && !e.contains('\u{8}'), "one line: {e:?}");
 
     // Found by fuzzing too: a format tag with a newline, quoted in the message.
-    let good = design::Config::from_toml_str(GOOD)
+    let table = design::Config::from_toml_str(&good())
         .unwrap()
         .table()
         .unwrap();
-    let bad = good.to_json().replace(
+    let bad = table.to_json().replace(
         design::DispatchTable::FORMAT,
         "cascade-fmu dis\\npatch table v1",
     );
@@ -225,13 +253,13 @@ fn quoted_newlines_in_bad_input_keep_errors_on_one_line() {
     assert!(e.starts_with("format `cascade-fmu dis\\npatch"), "{e}");
     assert!(!e.contains('\n'), "one line: {e:?}");
 
-    let e = err(&GOOD.replace("[grid]\n", "[grid]\n\"v_pcc\\nv\" = 1.0\n"));
+    let e = err(&good().replace("[grid]\n", "[grid]\n\"v_pcc\\nv\" = 1.0\n"));
     assert!(e.starts_with("grid") && e.contains("v_pcc\\nv"), "{e}");
     assert!(
         !e.contains('\n') && !e.contains("\\nin `"),
         "one line: {e:?}"
     );
-    let e = err(&GOOD.replacen("p_max_w = 1000.0", "p_max_w = [1.0]", 1));
+    let e = err(&good().replacen("p_max_w = 1000.0", "p_max_w = [1.0]", 1));
     assert_eq!(e, "dg[0].p_max_w: invalid type: sequence, expected f64");
     // A syntax error after a multi-byte character: the column counts characters.
     let e = err("# é\n[grid]\nv = \"é\" x");

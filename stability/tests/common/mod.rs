@@ -18,6 +18,19 @@ pub fn paper_lossless() -> Config {
     stability::configs::lossless(&paper())
 }
 
+/// `examples/paper.toml` with the averaged inverter without voltage control
+/// (`dg_model = "open-loop"`): the filter in the string, the model of docs/design.md §11.
+pub fn paper_open_loop() -> Config {
+    let mut c = paper();
+    c.set_dg_model(design::DgModel::OpenLoop);
+    c
+}
+
+/// The open-loop model with lossless filters.
+pub fn paper_open_loop_lossless() -> Config {
+    stability::configs::lossless(&paper_open_loop())
+}
+
 pub fn resistive(r: f64) -> Load {
     Load { r_ohm: r, l_h: 0.0 }
 }
