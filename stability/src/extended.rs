@@ -25,12 +25,13 @@
 //! bit.
 //!
 //! Measured (full model, `tests/tradeoff.rs`, `tests/time_domain.rs`): `k_ψ = 0.6`,
-//! `w_ψ = 10 rad/s` speeds the slowest phase mode 2.6–4.4× with lossless filters (18–6 Ω) and
-//! 3.4–6.4× with Table 1's at Case 1's loads, stable at all of them; a load step then
-//! re-synchronises in 3.9 s instead of 19 s, with a transient frequency spread below 0.07 Hz.
-//! Larger `k_ψ` or `w_ψ` go further at light load and lose damping at heavy load (`k_ψ = 0.8`,
-//! `w_ψ = 20` is unstable at 2 kW). The washout on `P` barely helps: `k_p > 0` slows the phase
-//! modes, `k_p = −100` speeds them by under 20 %, and `k_p = −1000` is unstable.
+//! `w_ψ = 10 rad/s` speeds the slowest phase mode 2.7–4.2× at Case 1's loads with the default
+//! double loop (3.4–6.4× with the open-loop DG), stable at all of them; after a load step the
+//! spread settles in 4.3 s instead of 13.2 s (`stability/tests/time_domain.rs`). Larger `k_ψ` or
+//! `w_ψ` go further at light load and, with the open-loop DG, lose damping at heavy load
+//! (`k_ψ = 0.8`, `w_ψ = 20` is unstable at 2 kW; stable with the double loop). The washout on `P`
+//! barely helps: `k_p > 0` slows the phase modes, `k_p = −100` speeds them by under 25 %, and
+//! `k_p = −1000` is unstable at the Case 1 loads (`stability/tests/tradeoff.rs`).
 
 use controller::{Curves, DgLaw, DgState, Measurement, Output, Params, PhaseRate};
 use serde::{Deserialize, Serialize};

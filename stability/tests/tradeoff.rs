@@ -155,6 +155,7 @@ fn phase_rate_term_beats_a_washout_on_p() {
             Extension::washout(-100.0),
             Extension::washout(-300.0),
             Extension::washout(-1000.0),
+            Extension::phase_rate(0.8, 20.0),
         ];
         for (lossless, loads) in [(true, resistive), (false, case1_loads(&cfg))] {
             let s = extension_study(&cfg, SchemeKind::Optimal, &exts, &loads, lossless).unwrap();
@@ -197,6 +198,15 @@ fn phase_rate_term_beats_a_washout_on_p() {
                 if lossless {
                     assert!((sp - 1.0 / (1.0 - RECOMMENDED.k_psi)).abs() < 0.5 * sp);
                 }
+            }
+            // Larger gains lose damping at heavy load: k_ψ = 0.8, w_ψ = 20 is unstable at
+            // Case 1's 2 kW with the open-loop DG and Table 1's filters; the double loop
+            // keeps it stable.
+            if !lossless {
+                assert_eq!(
+                    s.rows[7].modes[2].stable, !open_loop,
+                    "k_ψ = 0.8, w_ψ = 20 at 2 kW"
+                );
             }
             // Washout: +100 slows, −100 helps by less than 25 %, −1000 is unstable somewhere
             // but for the double loop under resistive loads.
