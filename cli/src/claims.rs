@@ -42,8 +42,8 @@ pub struct Claim {
 /// The loads of Case 1 (Fig. 5(a), Fig. 6(a)), W and var.
 const P_LOAD_W: [f64; 3] = [683.0, 1350.0, 2000.0];
 const Q_LOAD_VAR: [f64; 3] = [185.0, 366.0, 541.0];
-/// The synchronisation criterion at an interval's end, Hz.
-const SPREAD_HZ: f64 = 1e-4;
+/// The synchronisation criterion at an interval's end, Hz: `summary.json`'s.
+const SPREAD_HZ: f64 = sim::summary::SYNC_TOL_HZ;
 /// `P_i/ΣP = φ_i` within this.
 const SHARE_TOL: f64 = 1e-3;
 /// The PCC voltage band we take as "allowable" (the paper names none): ±5 % of rated.

@@ -316,28 +316,40 @@ pub fn demo(out: &Path) -> Result<(), String> {
         crate::claims::to_text(&claims).trim_end()
     );
 
-    // The same Case 1 with ideal inner voltage loops: the filters leave the string, and DGs
-    // that start in phase stay in phase through the load steps.
-    let mut ideal_cfg = plant.cfg.clone();
-    ideal_cfg.set_dg_model(design::DgModel::Ideal);
-    let ideal = Plant::new(ideal_cfg)?;
-    let r = run(&ideal, &sc, SchemeKind::Optimal, Fidelity::Emt)?;
-    let dir = out.join("case1-ideal-loop-emt");
-    write_run(&dir, &ideal, &sc, &r, SchemeKind::Optimal, Fidelity::Emt)?;
-    say!(
-        "\nCase 1 with ideal inner voltage loops (EMT, {}):",
-        dir.display()
-    );
-    for s in &r.summary {
-        say!(
-            "  [{:.0}, {:.0}] s  spread {:.2e} Hz, P_load {:.1} W, TAGC {:.1} (optimum {:.1})",
-            s.t_start,
-            s.t_end,
-            s.f_spread_hz,
-            s.p_load,
-            s.tagc,
-            s.tagc_optimal
-        );
+    // The same Case 1 with the other DG models (docs/design.md §3.1): ideal inner voltage loops
+    // (the filters leave the string), and the open-loop DG (the filters in the string: the
+    // DGs are not synchronised after 1 s, §11.7).
+    for (model, name, what) in [
+        (
+            design::DgModel::Ideal,
+            "case1-ideal-loop-emt",
+            "ideal inner voltage loops",
+        ),
+        (
+            design::DgModel::OpenLoop,
+            "case1-open-loop-emt",
+            "the open-loop DG, its filter in the string",
+        ),
+    ] {
+        let mut cfg = plant.cfg.clone();
+        cfg.set_dg_model(model);
+        let p = Plant::new(cfg)?;
+        let r = run(&p, &sc, SchemeKind::Optimal, Fidelity::Emt)?;
+        let dir = out.join(name);
+        write_run(&dir, &p, &sc, &r, SchemeKind::Optimal, Fidelity::Emt)?;
+        say!("\nCase 1 with {what} (EMT, {}):", dir.display());
+        for s in &r.summary {
+            say!(
+                "  [{:.0}, {:.0}] s  spread {:.2e} Hz, P_load {:.1} W, V_PCC {:.1} V, TAGC {:.1} (optimum {:.1})",
+                s.t_start,
+                s.t_end,
+                s.f_spread_hz,
+                s.p_load,
+                s.v_pcc_rms_v,
+                s.tagc,
+                s.tagc_optimal
+            );
+        }
     }
     Ok(())
 }

@@ -34,9 +34,14 @@ pub struct IntervalSummary {
     /// (`null` in JSON) when no net active power flows (`|ΣP| ≤ 1e-6 Σ|S_i|`: an open circuit,
     /// or a short circuit at the PCC with lossless lines).
     pub share_error: f64,
-    /// Whether the interval ended synchronised (`f_spread_hz ≤ 1e-6`).
+    /// Whether the interval ended synchronised (`f_spread_hz ≤` [`SYNC_TOL_HZ`]).
     pub synchronised: bool,
 }
+
+/// The synchronisation criterion at an interval's end: the DGs' frequencies within 1e-4 Hz
+/// (a relative phase drift below 6.3e-4 rad/s), Hz. `summary.json`'s `synchronised` and the
+/// claims table (`docs/paper-claims.md`) use it.
+pub const SYNC_TOL_HZ: f64 = 1e-4;
 
 /// The steady state at the end of an interval from a snapshot there.
 pub fn summarise(plant: &Plant, t_start: f64, t_end: f64, s: &Snapshot) -> IntervalSummary {
@@ -78,7 +83,7 @@ pub fn summarise(plant: &Plant, t_start: f64, t_end: f64, s: &Snapshot) -> Inter
         tagc_gap: tagc_now - optimal,
         f_spread_hz: f_max - f_min,
         share_error,
-        synchronised: f_max - f_min <= 1e-6,
+        synchronised: f_max - f_min <= SYNC_TOL_HZ,
     }
 }
 

@@ -14,34 +14,53 @@ fn plant() -> Plant {
 
 /// Case 1 as the paper runs it (1 s per load) and Case 2's comparison: every DG inside
 /// [49, 51] Hz, and the proposed scheme's TAGC below proportional sharing's at every load.
-/// With DGs starting in phase they are not yet synchronised after 1 s (the phase mode is
-/// slow, see docs/design.md §11.7): the summary says so rather than hiding it.
+/// With the default double loop, DGs starting in phase stay synchronised (spread ≤ 1e-4 Hz at
+/// every interval's end); with the open-loop DG they are not yet synchronised after 1 s (its
+/// equilibrium phases differ and the phase mode is slow, see docs/design.md §11.7): the
+/// summary says so rather than hiding it.
 #[test]
 fn case1_three_seconds_both_fidelities() {
-    let p = plant();
-    let sc = Scenario::from_file(&examples().join("paper-case1.toml")).unwrap();
-    for fid in [Fidelity::Phasor, Fidelity::Emt] {
-        let opt = run(&p, &sc, SchemeKind::Optimal, fid, &mut |_| {}).unwrap();
-        let prop = run(&p, &sc, SchemeKind::Proportional, fid, &mut |_| {}).unwrap();
-        assert_eq!(opt.summary.len(), 3);
-        for (o, q) in opt.summary.iter().zip(&prop.summary) {
-            for f in o.f.iter().chain(&q.f) {
-                assert!((49.0..=51.0).contains(f), "{f}");
-            }
-            assert!(o.tagc < q.tagc, "{}: {} vs {}", fid.name(), o.tagc, q.tagc);
-            assert!(o.tagc_gap >= -1e-6 * o.tagc, "gap {}", o.tagc_gap);
-            // Proportional sharing is synchronised from the start (equal φ, equal lines do
-            // not matter: P_i/φ_i are equal whenever the phases are).
-            assert!(
-                q.f_spread_hz < 1e-6,
-                "proportional spread {}",
-                q.f_spread_hz
-            );
+    for open_loop in [false, true] {
+        let mut cfg = design::Config::from_file(&examples().join("paper.toml")).unwrap();
+        if open_loop {
+            cfg.set_dg_model(design::DgModel::OpenLoop);
         }
-        assert!(
-            !opt.summary[0].synchronised,
-            "1 s is too short for the phase mode with the paper's h"
-        );
+        let p = Plant::new(cfg).unwrap();
+        let sc = Scenario::from_file(&examples().join("paper-case1.toml")).unwrap();
+        for fid in [Fidelity::Phasor, Fidelity::Emt] {
+            let opt = run(&p, &sc, SchemeKind::Optimal, fid, &mut |_| {}).unwrap();
+            let prop = run(&p, &sc, SchemeKind::Proportional, fid, &mut |_| {}).unwrap();
+            assert_eq!(opt.summary.len(), 3);
+            for (o, q) in opt.summary.iter().zip(&prop.summary) {
+                for f in o.f.iter().chain(&q.f) {
+                    assert!((49.0..=51.0).contains(f), "{f}");
+                }
+                assert!(o.tagc < q.tagc, "{}: {} vs {}", fid.name(), o.tagc, q.tagc);
+                assert!(o.tagc_gap >= -1e-6 * o.tagc, "gap {}", o.tagc_gap);
+                // Proportional sharing is synchronised from the start (equal φ, equal lines do
+                // not matter: P_i/φ_i are equal whenever the phases are).
+                assert!(
+                    q.f_spread_hz < 1e-6,
+                    "proportional spread {}",
+                    q.f_spread_hz
+                );
+            }
+            if open_loop {
+                assert!(
+                    opt.summary.iter().all(|s| !s.synchronised),
+                    "1 s is too short for the open-loop DG's phase mode with the paper's h"
+                );
+            } else {
+                assert!(
+                    opt.summary.iter().all(|s| s.synchronised),
+                    "{:?}",
+                    opt.summary
+                        .iter()
+                        .map(|s| s.f_spread_hz)
+                        .collect::<Vec<_>>()
+                );
+            }
+        }
     }
 }
 
@@ -64,7 +83,12 @@ fn case1_reaches_steady_state_given_time() {
     let emt = run(&p, &sc, SchemeKind::Optimal, Fidelity::Emt, &mut |_| {}).unwrap();
     for (a, b) in ph.summary.iter().zip(&emt.summary) {
         for s in [a, b] {
-            assert!(s.synchronised, "spread {} Hz at {}", s.f_spread_hz, s.t_end);
+            assert!(
+                s.synchronised && s.f_spread_hz <= 1e-6,
+                "spread {} Hz at {}",
+                s.f_spread_hz,
+                s.t_end
+            );
             let total: f64 = s.p.iter().sum();
             for (pi, phi) in s.p.iter().zip(&s.phi) {
                 assert!(
