@@ -45,7 +45,7 @@ pub fn power_sensitivities(sys: &Microgrid, op: &OperatingPoint) -> (DMatrix<f64
     let mut e = Vec::with_capacity(n);
     let mut z_th = Vec::with_capacity(n);
     for k in 0..n {
-        let th = c.thevenin(k, w);
+        let th = sys.thevenin(k, w);
         let b = &c.branches[k];
         e.push(th.k * Complex64::from_polar(op.v_rms[k], op.delta_rad[k]));
         z_th.push(th.z_th);

@@ -32,6 +32,8 @@ pub struct Microgrid {
     flat: (Vec<f64>, Vec<f64>, Vec<f64>),
     laws: Vec<ExtendedLaw>,
     ext: Extension,
+    /// Each DG's line-drop compensation `(R_c Ω, L_c H)`, when on.
+    line_drop: Option<Vec<(f64, f64)>>,
 }
 
 /// The closed loop's algebraic solution at one state: what every DG outputs and measures.
@@ -97,12 +99,19 @@ impl Microgrid {
             .into_iter()
             .map(|l| ExtendedLaw::new(l, ext))
             .collect::<Result<Vec<_>, _>>()?;
+        let u = &plant.units;
+        let line_drop = u.iter().any(|u| u.line_drop.is_on()).then(|| {
+            u.iter()
+                .map(|u| (u.line_drop.r_ohm, u.line_drop.l_h))
+                .collect()
+        });
         Ok(Microgrid {
             plant,
             scheme,
             flat,
             laws,
             ext,
+            line_drop,
         })
     }
 
@@ -133,6 +142,23 @@ impl Microgrid {
 
     pub fn circuit(&self) -> &Circuit {
         &self.plant.circuit
+    }
+
+    /// Each DG's line-drop compensation `(R_c Ω, L_c H)` when `grid.line_drop_compensation`
+    /// is on, else `None`. The analysis models it quasi-statically, on the string current
+    /// itself ([`network::Circuit::solve_phasor_compensated`]): like the inner loops, the
+    /// current measurement's own dynamics are fast against the phase modes.
+    pub fn line_drop(&self) -> Option<&[(f64, f64)]> {
+        self.line_drop.as_deref()
+    }
+
+    /// DG `k` seen from its terminals at `omega` (rad/s), with its line-drop compensation if
+    /// on ([`network::Circuit::thevenin_compensated`]).
+    pub fn thevenin(&self, k: usize, omega: f64) -> network::phasor::Thevenin {
+        match self.line_drop() {
+            Some(c) => self.circuit().thevenin_compensated(k, omega, c[k]),
+            None => self.circuit().thevenin(k, omega),
+        }
     }
 
     pub fn scheme(&self) -> SchemeKind {
@@ -186,7 +212,13 @@ impl Microgrid {
             phi[k] = self.laws[k].law.share(&curves, i_a).0;
             v[k] = phi[k] * v_pcc;
         }
-        let sol = self.circuit().solve_phasor(&v, x.delta_rad, om, load)?;
+        let sol = match self.line_drop() {
+            Some(comp) => {
+                self.circuit()
+                    .solve_phasor_compensated(&v, x.delta_rad, om, comp, load)?
+            }
+            None => self.circuit().solve_phasor(&v, x.delta_rad, om, load)?,
+        };
         let i_new = sol.i_rms_a;
         let mut f = vec![0.0; n];
         let mut dp = vec![0.0; n];

@@ -13,7 +13,7 @@ const DT: f64 = controller::SAMPLE_PERIOD_S;
 
 /// DG 1 starts 0.01 rad away from its equilibrium phase; the native simulation's decay rate
 /// (phasor fidelity, the paper's 12.8 kHz step) is fitted and compared with the slowest
-/// non-zero eigenvalue of each model: within 5 % (measured: 0.3–0.7 %).
+/// non-zero eigenvalue of each model: within 5 % (measured with the default double loop: 0.03–2.1 %).
 #[test]
 fn slowest_eigenvalue_predicts_the_simulated_decay() {
     let lossless = paper_lossless();

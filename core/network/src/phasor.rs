@@ -22,6 +22,22 @@ pub struct Solution {
     pub q_load_var: f64,
 }
 
+impl Solution {
+    /// A zero solution with room for `n` DGs (to be filled by a solve).
+    fn with_capacity(n: usize) -> Solution {
+        Solution {
+            i: Complex64::new(0.0, 0.0),
+            i_rms_a: 0.0,
+            v_out: Vec::with_capacity(n),
+            p_w: Vec::with_capacity(n),
+            q_var: Vec::with_capacity(n),
+            v_pcc: Complex64::new(0.0, 0.0),
+            p_load_w: 0.0,
+            q_load_var: 0.0,
+        }
+    }
+}
+
 /// A DG as seen from its output terminals at one frequency: `V_o = k·V_inv − Z_th·I`.
 #[derive(Clone, Copy, Debug)]
 pub struct Thevenin {
@@ -57,6 +73,18 @@ impl Circuit {
                     }
                 }
             }
+        }
+    }
+
+    /// [`thevenin`](Self::thevenin) seen through a line-drop compensation that adds
+    /// `(R_c + jωL_c)·I` to the DG's command, `comp = (R_c Ω, L_c H)`: `V_o = k·(V + Z_c·I) −
+    /// Z_th·I`, so the compensation takes `k·Z_c` off the Thevenin impedance (docs/design.md
+    /// §3.6). The analysis' quasi-static model of `controller::LineDrop`, which measures `I`.
+    pub fn thevenin_compensated(&self, i: usize, omega: f64, comp: (f64, f64)) -> Thevenin {
+        let th = self.thevenin(i, omega);
+        Thevenin {
+            k: th.k,
+            z_th: th.z_th - th.k * Complex64::new(comp.0, omega * comp.1),
         }
     }
 
@@ -117,17 +145,7 @@ impl Circuit {
         omega_rad_s: f64,
         load: &Load,
     ) -> Result<Solution, CircuitError> {
-        let n = self.n();
-        let mut out = Solution {
-            i: Complex64::new(0.0, 0.0),
-            i_rms_a: 0.0,
-            v_out: Vec::with_capacity(n),
-            p_w: Vec::with_capacity(n),
-            q_var: Vec::with_capacity(n),
-            v_pcc: Complex64::new(0.0, 0.0),
-            p_load_w: 0.0,
-            q_load_var: 0.0,
-        };
+        let mut out = Solution::with_capacity(self.n());
         self.solve_phasor_into(v_rms, theta_rad, omega_rad_s, load, &mut out)?;
         Ok(out)
     }
@@ -158,6 +176,60 @@ impl Circuit {
         load: &Load,
         out: &mut Solution,
     ) -> Result<(), CircuitError> {
+        self.solve(v_rms, theta_rad, omega_rad_s, omega_dg, None, load, out)
+    }
+
+    /// [`Circuit::solve_phasor`] with each DG's command raised by its line-drop compensation
+    /// `(R_c + jωL_c)·I` on the string current itself, `comp[k] = (R_c Ω, L_c H)`
+    /// ([`Circuit::thevenin_compensated`]): the stability analysis' model of the option, whose
+    /// controllers measure the current (the simulations run `controller::LineDrop` instead).
+    pub fn solve_phasor_compensated(
+        &self,
+        v_rms: &[f64],
+        theta_rad: &[f64],
+        omega_rad_s: f64,
+        comp: &[(f64, f64)],
+        load: &Load,
+    ) -> Result<Solution, CircuitError> {
+        if comp.len() != self.n() {
+            return Err(CircuitError(format!(
+                "{} line-drop compensations for {} DGs",
+                comp.len(),
+                self.n()
+            )));
+        }
+        if let Some(k) = comp
+            .iter()
+            .position(|c| !(c.0.is_finite() && c.1.is_finite()))
+        {
+            return Err(CircuitError(format!(
+                "DG {k}: line-drop compensation is not finite"
+            )));
+        }
+        let mut out = Solution::with_capacity(self.n());
+        self.solve(
+            v_rms,
+            theta_rad,
+            omega_rad_s,
+            None,
+            Some(comp),
+            load,
+            &mut out,
+        )?;
+        Ok(out)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn solve(
+        &self,
+        v_rms: &[f64],
+        theta_rad: &[f64],
+        omega_rad_s: f64,
+        omega_dg: Option<&[f64]>,
+        comp: Option<&[(f64, f64)]>,
+        load: &Load,
+        out: &mut Solution,
+    ) -> Result<(), CircuitError> {
         self.check_phasor_inputs(v_rms, theta_rad, omega_rad_s, load)?;
         if let Some(w) = omega_dg {
             if w.len() != self.n() {
@@ -178,7 +250,10 @@ impl Circuit {
         // First pass: the source phasors go into `v_out` and each Thevenin impedance into
         // (`p_w`, `q_var`) as (re, im) until the second pass replaces them.
         for (k, b) in self.branches.iter().enumerate() {
-            let th = self.thevenin_dg(k, omega_rad_s, omega_dg.map_or(omega_rad_s, |w| w[k]));
+            let th = match comp {
+                Some(c) => self.thevenin_compensated(k, omega_rad_s, c[k]),
+                None => self.thevenin_dg(k, omega_rad_s, omega_dg.map_or(omega_rad_s, |w| w[k])),
+            };
             let v = Complex64::from_polar(v_rms[k], theta_rad[k]) * th.k;
             out.v_out[k] = v;
             out.p_w[k] = th.z_th.re;
