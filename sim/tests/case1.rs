@@ -139,3 +139,27 @@ fn scenario_errors_name_the_key() {
         assert!(e.starts_with(key), "`{e}` should name {key}");
     }
 }
+
+/// The double loop in both fidelities: the phasor DG (the closed loop's Thevenin equivalent)
+/// and the EMT DG (the sampled loops driving the filter) agree in the steady state of each of
+/// Case 1's 1-s intervals — every DG's power within 0.5 % and its frequency within 1 mHz
+/// (measured: 0.074 % and 0.13 mHz).
+#[test]
+fn double_loop_phasor_and_emt_agree() {
+    let p = plant();
+    assert_eq!(p.cfg.dg_model(0), design::DgModel::DoubleLoop);
+    let sc = Scenario::from_file(&examples().join("paper-case1.toml")).unwrap();
+    let ph = run(&p, &sc, SchemeKind::Optimal, Fidelity::Phasor, &mut |_| {}).unwrap();
+    let emt = run(&p, &sc, SchemeKind::Optimal, Fidelity::Emt, &mut |_| {}).unwrap();
+    let (mut dp, mut df) = (0.0f64, 0.0f64);
+    for (a, b) in ph.summary.iter().zip(&emt.summary) {
+        for k in 0..a.p.len() {
+            dp = dp.max((b.p[k] - a.p[k]).abs() / a.p[k]);
+            df = df.max((b.f[k] - a.f[k]).abs());
+        }
+    }
+    println!(
+        "double loop, EMT against phasor: powers within {dp:.2e}, frequencies within {df:.2e} Hz"
+    );
+    assert!(dp < 5e-3 && df < 1e-3, "{dp} {df}");
+}
