@@ -212,13 +212,8 @@ pub fn demo(out: &Path) -> Result<(), String> {
         case1.push((opt, prop));
     }
     // With the paper's h the phase mode needs tens of seconds: show it.
-    let long = Scenario::from_toml_str(
-        "[run]\nt_end_s = 270.0\ndt_s = 7.8125e-5\nrecord_dt_s = 0.05\n\
-         [[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n\
-         [[load]]\nt_start_s = 90.0\np_w = 1350.0\nq_var = 366.0\n\
-         [[load]]\nt_start_s = 180.0\np_w = 2000.0\nq_var = 541.0\n",
-    )
-    .map_err(|e| e.to_string())?;
+    let long = Scenario::from_toml_str(&sim::scenario::case1_toml(90.0, 7.8125e-5, 0.05))
+        .map_err(|e| e.to_string())?;
     let r = run(&plant, &long, SchemeKind::Optimal, Fidelity::Phasor)?;
     let dir = out.join("case1-long-phasor");
     write_run(

@@ -10,15 +10,7 @@ use std::process::Command;
 
 fn scenario(dir: &std::path::Path, len: f64, dt: f64) -> std::path::PathBuf {
     let p = dir.join(format!("case1-{len}-{dt}.toml"));
-    let text = format!(
-        "[run]\nt_end_s = {}\ndt_s = {dt}\nrecord_dt_s = 0.5\n\
-         [[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n\
-         [[load]]\nt_start_s = {len}\np_w = 1350.0\nq_var = 366.0\n\
-         [[load]]\nt_start_s = {}\np_w = 2000.0\nq_var = 541.0\n",
-        3.0 * len,
-        2.0 * len
-    );
-    std::fs::write(&p, text).unwrap();
+    std::fs::write(&p, sim::scenario::case1_toml(len, dt, 0.5)).unwrap();
     p
 }
 

@@ -57,6 +57,20 @@ fn fail<T>(key: impl Into<String>, message: impl Into<String>) -> Result<T, Conf
     })
 }
 
+/// The paper's Case 1 (Fig. 5(a), 6(a): 683 W + j185 var, 1350 W + j366 var, 2000 W + j541 var)
+/// with `len_s` seconds per load, as scenario-file text: `examples/paper-case1.toml` is the
+/// paper's `len_s = 1`; tests run it longer.
+pub fn case1_toml(len_s: f64, dt_s: f64, record_dt_s: f64) -> String {
+    format!(
+        "[run]\nt_end_s = {:?}\ndt_s = {dt_s:?}\nrecord_dt_s = {record_dt_s:?}\n\
+         [[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n\
+         [[load]]\nt_start_s = {len_s:?}\np_w = 1350.0\nq_var = 366.0\n\
+         [[load]]\nt_start_s = {:?}\np_w = 2000.0\nq_var = 541.0\n",
+        3.0 * len_s,
+        2.0 * len_s
+    )
+}
+
 impl Scenario {
     pub fn from_toml_str(text: &str) -> Result<Scenario, ConfigError> {
         let s: Scenario = design::config::parse_toml(text)?;

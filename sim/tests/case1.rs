@@ -69,16 +69,7 @@ fn case1_three_seconds_both_fidelities() {
 #[test]
 fn case1_reaches_steady_state_given_time() {
     let p = plant();
-    let len = 90.0;
-    let text = format!(
-        "[run]\nt_end_s = {}\ndt_s = 7.8125e-5\nrecord_dt_s = 1.0\n\
-         [[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n\
-         [[load]]\nt_start_s = {len}\np_w = 1350.0\nq_var = 366.0\n\
-         [[load]]\nt_start_s = {}\np_w = 2000.0\nq_var = 541.0\n",
-        3.0 * len,
-        2.0 * len
-    );
-    let sc = Scenario::from_toml_str(&text).unwrap();
+    let sc = Scenario::from_toml_str(&sim::scenario::case1_toml(90.0, 7.8125e-5, 1.0)).unwrap();
     let ph = run(&p, &sc, SchemeKind::Optimal, Fidelity::Phasor, &mut |_| {}).unwrap();
     let emt = run(&p, &sc, SchemeKind::Optimal, Fidelity::Emt, &mut |_| {}).unwrap();
     for (a, b) in ph.summary.iter().zip(&emt.summary) {

@@ -29,16 +29,7 @@ fn compensated_equilibrium_is_the_simulations_and_stable() {
     let cfg = with_ldc(paper());
     let sys = Microgrid::new(&cfg, SchemeKind::Optimal).unwrap();
     let base = Microgrid::new(&paper(), SchemeKind::Optimal).unwrap();
-    let len = 60.0;
-    let text = format!(
-        "[run]\nt_end_s = {}\ndt_s = 1e-3\nrecord_dt_s = 1.0\n\
-         [[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n\
-         [[load]]\nt_start_s = {len}\np_w = 1350.0\nq_var = 366.0\n\
-         [[load]]\nt_start_s = {}\np_w = 2000.0\nq_var = 541.0\n",
-        3.0 * len,
-        2.0 * len
-    );
-    let sc = Scenario::from_toml_str(&text).unwrap();
+    let sc = Scenario::from_toml_str(&sim::scenario::case1_toml(60.0, 1e-3, 1.0)).unwrap();
     let plant = Plant::new(cfg.clone()).unwrap();
     let r = run(
         &plant,
