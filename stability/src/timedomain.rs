@@ -336,6 +336,25 @@ pub struct DecayCheck {
     pub rel_error_paper: f64,
 }
 
+/// One line: both models' prediction, the next mode, the fit and the errors.
+impl std::fmt::Display for DecayCheck {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "predicted {:.6} (full) / {:.6} (paper), next {:.6}; simulated {:.6} over [{:.1}, {:.1}] s (R² = {:.6}); error {:.2} % / {:.2} %",
+            self.predicted_full[0],
+            self.predicted_paper[0],
+            self.second_full[0],
+            self.fit.rate_per_s,
+            self.fit.t_from_s,
+            self.fit.t_to_s,
+            self.fit.r2,
+            100.0 * self.rel_error_full,
+            100.0 * self.rel_error_paper
+        )
+    }
+}
+
 /// Starts DG 1 `delta0_rad` out of phase at `load` (the others at their equilibrium phases,
 /// filters empty as at any start-up), runs the native simulation (step `dt_s`)
 /// and fits the decay of `obs` against the slowest eigenvalue. The window starts at

@@ -210,17 +210,7 @@ fn compensated_eigenvalue_predicts_the_simulated_decay() {
         controller::SAMPLE_PERIOD_S,
     )
     .unwrap();
-    println!(
-        "line-drop compensation, Case 1 load 1, {obs:?}: predicted {:.6} (full) / {:.6} (paper); simulated {:.6} over [{:.1}, {:.1}] s (R² = {:.6}); error {:.2} % / {:.2} %",
-        r.predicted_full[0],
-        r.predicted_paper[0],
-        r.fit.rate_per_s,
-        r.fit.t_from_s,
-        r.fit.t_to_s,
-        r.fit.r2,
-        100.0 * r.rel_error_full,
-        100.0 * r.rel_error_paper
-    );
+    println!("line-drop compensation, Case 1 load 1, {obs:?}: {r}");
     assert!(r.rel_error_full < 0.01 && r.rel_error_paper < 0.01, "{r:?}");
     assert!(r.fit.r2 > 0.999);
 }

@@ -51,18 +51,7 @@ fn slowest_eigenvalue_predicts_the_simulated_decay() {
     ];
     for (name, c, load, obs, t0) in cases {
         let r = decay_check(c, SchemeKind::Optimal, &load, 0.01, obs, t0, DT).unwrap();
-        println!(
-            "{name}: predicted {:.6} (full) / {:.6} (paper), next {:.6}; simulated {:.6} over [{:.1}, {:.1}] s (R² = {:.6}); error {:.2} % / {:.2} %",
-            r.predicted_full[0],
-            r.predicted_paper[0],
-            r.second_full[0],
-            r.fit.rate_per_s,
-            r.fit.t_from_s,
-            r.fit.t_to_s,
-            r.fit.r2,
-            100.0 * r.rel_error_full,
-            100.0 * r.rel_error_paper
-        );
+        println!("{name}: {r}");
         assert!(
             r.rel_error_full < 0.05 && r.rel_error_paper < 0.05,
             "{name}: {r:?}"
