@@ -255,6 +255,10 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     /// [`get_real_output_derivative`]: Fmi2Model::get_real_output_derivative
     const MAX_OUTPUT_DERIVATIVE_ORDER: u32 = 0;
 
+    /// The files in `resources/` that [`expected_guid`](Fmi2Model::expected_guid) computes the
+    /// GUID from (named when a GUID does not match). Default: none.
+    const GUID_RESOURCES: &'static [&'static str] = &[];
+
     /// The GUID `fmi2Instantiate` must receive. Default: [`GUID`](Fmi2Model::GUID). A binary whose
     /// model description depends on files in `resources/` can read its GUID from there.
     fn expected_guid(resource_dir: Option<&Path>) -> Result<Cow<'static, str>, String> {

@@ -268,9 +268,10 @@ impl UnitDef {
     }
 }
 
-/// Ready-made units of this project, with their SI base exponents.
+/// Ready-made units of this project, with their SI base exponents and the display units a
+/// tool may offer for them (deg, mH, uF, kW, ...).
 pub mod units {
-    use super::UnitDef;
+    use super::{DisplayUnitDef, UnitDef};
     use crate::model::BaseUnit;
 
     const fn unit(name: &'static str, kg: i32, m: i32, s: i32, a: i32, rad: i32) -> UnitDef {
@@ -288,30 +289,51 @@ pub mod units {
         }
     }
 
+    const fn shown(u: UnitDef, display_units: &'static [DisplayUnitDef]) -> UnitDef {
+        UnitDef { display_units, ..u }
+    }
+
+    const fn display(name: &'static str, factor: f64) -> DisplayUnitDef {
+        DisplayUnitDef {
+            name,
+            factor,
+            offset: 0.0,
+        }
+    }
+
     /// Volt, kg·m²·s⁻³·A⁻¹.
-    pub const V: UnitDef = unit("V", 1, 2, -3, -1, 0);
+    pub const V: UnitDef = shown(unit("V", 1, 2, -3, -1, 0), &[display("kV", 1e-3)]);
     /// Ampere.
-    pub const A: UnitDef = unit("A", 0, 0, 0, 1, 0);
+    pub const A: UnitDef = shown(unit("A", 0, 0, 0, 1, 0), &[display("mA", 1e3)]);
     /// Watt, kg·m²·s⁻³.
-    pub const W: UnitDef = unit("W", 1, 2, -3, 0, 0);
+    pub const W: UnitDef = shown(unit("W", 1, 2, -3, 0, 0), &[display("kW", 1e-3)]);
     /// Volt-ampere reactive (reactive power): the base of W.
-    pub const VAR: UnitDef = unit("var", 1, 2, -3, 0, 0);
+    pub const VAR: UnitDef = shown(unit("var", 1, 2, -3, 0, 0), &[display("kvar", 1e-3)]);
     /// Volt-ampere (apparent power): the base of W.
-    pub const VA: UnitDef = unit("VA", 1, 2, -3, 0, 0);
+    pub const VA: UnitDef = shown(unit("VA", 1, 2, -3, 0, 0), &[display("kVA", 1e-3)]);
     /// Hertz, s⁻¹ with factor 1.
     pub const HZ: UnitDef = unit("Hz", 0, 0, -1, 0, 0);
     /// Radian.
-    pub const RAD: UnitDef = unit("rad", 0, 0, 0, 0, 1);
+    pub const RAD: UnitDef = shown(
+        unit("rad", 0, 0, 0, 0, 1),
+        &[display("deg", 180.0 / core::f64::consts::PI)],
+    );
     /// Radian per second, rad·s⁻¹.
     pub const RAD_PER_S: UnitDef = unit("rad/s", 0, 0, -1, 0, 1);
     /// Second.
-    pub const S: UnitDef = unit("s", 0, 0, 1, 0, 0);
+    pub const S: UnitDef = shown(
+        unit("s", 0, 0, 1, 0, 0),
+        &[display("ms", 1e3), display("us", 1e6)],
+    );
     /// Ohm, kg·m²·s⁻³·A⁻².
-    pub const OHM: UnitDef = unit("Ohm", 1, 2, -3, -2, 0);
+    pub const OHM: UnitDef = shown(unit("Ohm", 1, 2, -3, -2, 0), &[display("mOhm", 1e3)]);
     /// Henry, kg·m²·s⁻²·A⁻².
-    pub const H: UnitDef = unit("H", 1, 2, -2, -2, 0);
+    pub const H: UnitDef = shown(
+        unit("H", 1, 2, -2, -2, 0),
+        &[display("mH", 1e3), display("uH", 1e6)],
+    );
     /// Farad, kg⁻¹·m⁻²·s⁴·A².
-    pub const F: UnitDef = unit("F", -1, -2, 4, 2, 0);
+    pub const F: UnitDef = shown(unit("F", -1, -2, 4, 2, 0), &[display("uF", 1e6)]);
     /// Dimensionless, "1".
     pub const ONE: UnitDef = unit("1", 0, 0, 0, 0, 0);
     /// Ampere per volt (siemens; a transconductance gain), kg⁻¹·m⁻²·s³·A².

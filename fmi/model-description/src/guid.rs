@@ -301,10 +301,11 @@ mod tests {
     #[test]
     fn golden_value() {
         // changes only if the canonical form changes: that must be a deliberate decision,
-        // since it changes the GUID of every FMU built with this crate
+        // since it changes the GUID of every FMU built with this crate (or if the test's model
+        // does: its units, `units::ALL`, gained display units with issue 17)
         assert_eq!(
             interface_guid(&md()),
-            "{c07462fb-afc8-826c-b8a8-10a446bd9e70}"
+            "{e56a07d7-b72d-8ccf-ae66-16f3a64f11a0}"
         );
     }
 

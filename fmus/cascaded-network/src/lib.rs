@@ -85,6 +85,54 @@ mod tests {
         (m, dir)
     }
 
+    /// The Real outputs (every one an InitialUnknown).
+    fn outputs(m: &CascadedNetworkFmu) -> Vec<u32> {
+        m.variables()
+            .iter()
+            .filter(|v| v.causality == fmi_export::model::Causality::Output)
+            .filter(|v| v.base_type == fmi_export::model::BaseType::Real)
+            .map(|v| v.vr)
+            .collect()
+    }
+
+    // Found in an FMI 2.0.4 review: every output is an InitialUnknown, which a master may read
+    // in Initialization Mode, but they were 0.0 until fmi2ExitInitializationMode.
+    #[test]
+    fn outputs_in_initialization_mode_follow_the_values_set_so_far() {
+        let log = Logger::silent("test");
+        for fidelity in [1, 2] {
+            let (mut m, dir) = model(&format!("init-outputs-{fidelity}"));
+            m.set_integer(vr::FIDELITY, fidelity, &log).unwrap();
+            let read = |m: &mut CascadedNetworkFmu| -> Vec<u64> {
+                outputs(m)
+                    .iter()
+                    .map(|&v| m.get_real(v, &log).unwrap().to_bits())
+                    .collect()
+            };
+            let first = read(&mut m);
+            // A later value applies to the next read.
+            m.set_real(vr::R_LOAD, 9.0, &log).unwrap();
+            m.set_real(vr::dg(2, vr::V_REF), 70.0, &log).unwrap();
+            let before = read(&mut m);
+            if fidelity == 1 {
+                assert!(before.iter().any(|&x| f64::from_bits(x) != 0.0));
+                assert_ne!(first, before, "R_load and V_ref_2 change the solution");
+            }
+            m.exit_initialization_mode(&log).unwrap();
+            assert_eq!(before, read(&mut m), "fidelity {fidelity}");
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
+        // Values the network cannot solve: the read says why (as fmi2ExitInitializationMode
+        // would), and reading a parameter still works.
+        let (mut m, dir) = model("init-outputs-bad");
+        m.set_integer(vr::dg(1, vr::SOURCE), 2, &log).unwrap();
+        m.set_real(vr::dg(1, vr::C_F), 0.0, &log).unwrap();
+        let e = m.get_real(vr::I, &log).unwrap_err();
+        assert!(e.contains("source_1 = 2"), "{e}");
+        assert_eq!(m.get_real(vr::dg(1, vr::C_F), &log), Ok(0.0));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     fn a_serialized_emt_state_continues_bit_for_bit() {
         // Long enough at one load for the composite step map to be built and used (then its
@@ -193,32 +241,33 @@ mod tests {
         assert!(m.set_real(vr::dg(2, vr::U_MAX), f64::NAN, &log).is_err());
         m.set_real(vr::dg(2, vr::U_MAX), f64::INFINITY, &log)
             .unwrap();
+        // A gain outside its declared range is refused when set (the layer names the variable).
+        assert_eq!(
+            m.set_real(vr::dg(2, vr::KP_I), 0.0, &log).unwrap_err(),
+            "out of range (must be > 0)"
+        );
+        assert_eq!(
+            m.set_real(vr::dg(3, vr::K_FF_V), 2.0, &log).unwrap_err(),
+            "out of range (must be in [0, 1])"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
-        for (k, setup, want) in [
-            (2, vr::KP_I, "parameter kp_i_2: out of range (must be > 0)"),
-            (
-                3,
-                vr::K_FF_V,
-                "parameter k_ff_v_3: out of range (must be in [0, 1])",
-            ),
-            (
-                1,
-                vr::C_F,
-                "DG 1: source_1 = 2 (double loop): c_f_f = 0: must be finite and > 0",
-            ),
-        ] {
-            let (mut m, dir) = model(&format!("source-{k}"));
-            m.set_integer(vr::dg(k, vr::SOURCE), 2, &log).unwrap();
-            let x = if setup == vr::K_FF_V { 2.0 } else { 0.0 };
-            m.set_real(vr::dg(k, setup), x, &log).unwrap();
-            assert_eq!(m.exit_initialization_mode(&log).unwrap_err(), want);
-            std::fs::remove_dir_all(&dir).unwrap();
-        }
+        // What one value cannot say is refused when initialisation ends, by the FMI names.
+        let (mut m, dir) = model("source-c-f");
+        m.set_integer(vr::dg(1, vr::SOURCE), 2, &log).unwrap();
+        m.set_real(vr::dg(1, vr::C_F), 0.0, &log).unwrap();
+        assert_eq!(
+            m.exit_initialization_mode(&log).unwrap_err(),
+            "DG 1: source_1 = 2 (double loop): c_f_f = 0: must be finite and > 0"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
         let (mut m, dir) = model("source-t-s");
         m.set_integer(vr::dg(1, vr::SOURCE), 2, &log).unwrap();
-        m.set_real(vr::T_S, 0.0, &log).unwrap();
+        assert!(m.set_real(vr::T_S, 0.0, &log).is_err(), "T_s > 0");
+        // The smallest accepted T_s makes a double loop whose discretisation is not finite.
+        m.set_real(vr::T_S, fmu_common::SMALLEST_POSITIVE, &log)
+            .unwrap();
         let e = m.exit_initialization_mode(&log).unwrap_err();
-        assert!(e.contains("dt_s = 0"), "{e}");
+        assert!(e.contains("not finite"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

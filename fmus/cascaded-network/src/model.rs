@@ -4,7 +4,9 @@
 
 use crate::{BranchSpec, Dg, NetworkDefaults};
 use controller::{InnerError, InnerGains};
-use fmi_export::model::{Fmi2Model, InstantiateArgs, StepOutcome, VariableInfo};
+use fmi_export::model::{
+    BaseType, Causality, Fmi2Model, InstantiateArgs, StepOutcome, VariableInfo,
+};
 use fmi_export::Logger;
 use fmu_common::table::Copies;
 use fmu_common::GainsSpec;
@@ -59,6 +61,9 @@ pub struct CascadedNetworkFmu {
     warned_omega: bool,
     /// The load fault reported with a warning (reported again when it newly appears).
     load_fault: Option<LoadFault>,
+    /// Before `fmi2ExitInitializationMode`: a parameter or input was set since `out` was
+    /// last solved (the outputs, all InitialUnknowns, are solved again when read).
+    pub(crate) stale: bool,
 }
 
 /// A load at a limit of the circuit.
@@ -126,6 +131,51 @@ impl CascadedNetworkFmu {
         )
     }
 
+    /// The network of the parameters as set and its initial solution for the inputs as set
+    /// (what `fmi2ExitInitializationMode` takes over, and the outputs in Initialization Mode).
+    fn initial_solution(&self) -> Result<(StringModel, NetOutputs), String> {
+        if !(self.h_max_s.is_finite() && self.h_max_s >= network::emt::MIN_H_MAX_S) {
+            return Err(format!(
+                "h_max = {:e} s must be at least {:e} s",
+                self.h_max_s,
+                network::emt::MIN_H_MAX_S
+            ));
+        }
+        let mut m = StringModel::new(
+            self.circuit()?,
+            self.fidelity(),
+            self.h_max_s,
+            self.omega_nom,
+        )
+        .map_err(|e| e.to_string())?;
+        let out = m
+            .initialize(&self.inputs())
+            .map_err(|e| e.to_string())?
+            .clone();
+        if let Some(bad) = out.first_non_finite() {
+            return Err(format!(
+                "the network's initial solution is not finite ({bad}): a parameter or input is outside any physical range"
+            ));
+        }
+        Ok((m, out))
+    }
+
+    /// Before initialisation ends: solves the outputs again if a value was set since.
+    fn refresh_initial_outputs(&mut self) -> Result<(), String> {
+        if self.model.is_none() && self.stale {
+            let (_, out) = self.initial_solution()?;
+            self.out = out;
+            self.stale = false;
+        }
+        Ok(())
+    }
+
+    fn is_output(&self, vr: u32, base: BaseType) -> bool {
+        self.vars
+            .iter()
+            .any(|v| v.vr == vr && v.base_type == base && v.causality == Causality::Output)
+    }
+
     fn load(&self) -> Load {
         Load {
             r_ohm: self.r_load,
@@ -138,6 +188,7 @@ impl Fmi2Model for CascadedNetworkFmu {
     const MODEL_IDENTIFIER: &'static str = "CascadedNetwork";
     /// Not used: the GUID depends on `resources/network.json`.
     const GUID: &'static str = "";
+    const GUID_RESOURCES: &'static [&'static str] = &[crate::NETWORK_FILE];
 
     fn expected_guid(resource_dir: Option<&Path>) -> Result<Cow<'static, str>, String> {
         Ok(Cow::Owned(
@@ -177,6 +228,7 @@ impl Fmi2Model for CascadedNetworkFmu {
             omega_nom: TAU * d.f_nom_hz,
             warned_omega: false,
             load_fault: None,
+            stale: true,
         };
         // Every parameter and input at its start value in the table.
         m.table_apply_starts(&d);
@@ -188,35 +240,45 @@ impl Fmi2Model for CascadedNetworkFmu {
     }
 
     fn exit_initialization_mode(&mut self, _log: &Logger) -> Result<(), String> {
-        if !(self.h_max_s.is_finite() && self.h_max_s >= network::emt::MIN_H_MAX_S) {
-            return Err(format!(
-                "h_max = {:e} s must be at least {:e} s",
-                self.h_max_s,
-                network::emt::MIN_H_MAX_S
-            ));
-        }
-        let mut m = StringModel::new(
-            self.circuit()?,
-            self.fidelity(),
-            self.h_max_s,
-            self.omega_nom,
-        )
-        .map_err(|e| e.to_string())?;
-        let out = m
-            .initialize(&self.inputs())
-            .map_err(|e| e.to_string())?
-            .clone();
-        if let Some(bad) = out.first_non_finite() {
-            return Err(format!(
-                "the network's initial solution is not finite ({bad}): a parameter or input is outside any physical range"
-            ));
-        }
+        let (m, out) = self.initial_solution()?;
         self.out = out;
         self.model = Some(m);
+        self.stale = false;
         Ok(())
     }
 
-    fmu_common::table_accessors!();
+    // The outputs are InitialUnknowns (FMI 2.0 §2.2.8): in Initialization Mode a read solves
+    // them for the values set so far. The Real and Integer setters mark them stale.
+    fn get_real(&mut self, vr: u32, _log: &Logger) -> Result<f64, String> {
+        if let Err(e) = self.refresh_initial_outputs() {
+            if self.is_output(vr, BaseType::Real) {
+                return Err(format!("no initial value: {e}"));
+            }
+        }
+        self.table_get_real(vr)
+            .ok_or_else(|| format!("no Real variable with value reference {vr}"))
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64, _log: &Logger) -> Result<(), String> {
+        let r = self
+            .table_set_real(vr, value)
+            .unwrap_or_else(|| Err(format!("Real variable {vr} cannot be set")));
+        self.stale |= r.is_ok();
+        r
+    }
+
+    fn get_integer(&mut self, vr: u32, _log: &Logger) -> Result<i32, String> {
+        self.table_get_integer(vr)
+            .ok_or_else(|| format!("no Integer variable with value reference {vr}"))
+    }
+
+    fn set_integer(&mut self, vr: u32, value: i32, _log: &Logger) -> Result<(), String> {
+        let r = self
+            .table_set_integer(vr, value)
+            .unwrap_or_else(|| Err(format!("Integer variable {vr} cannot be set")));
+        self.stale |= r.is_ok();
+        r
+    }
 
     fn do_step(&mut self, _t: f64, h: f64, _log: &Logger) -> StepOutcome {
         let load = self.load();

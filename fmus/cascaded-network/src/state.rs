@@ -154,6 +154,8 @@ pub(crate) fn read(m: &mut CascadedNetworkFmu, bytes: &[u8]) -> Result<(), Strin
         next.model = Some(sm);
     }
     r.finish()?;
+    // Before initialisation ends, the outputs are solved again when read.
+    next.stale = next.model.is_none();
     *m = next;
     Ok(())
 }

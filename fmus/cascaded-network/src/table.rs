@@ -7,11 +7,16 @@
 
 use crate::{CascadedNetworkFmu, NetworkDefaults, H_MAX_DEFAULT_S};
 use fmu_common::table::Copies;
+use fmu_common::{GainsSpec, Range};
 use std::f64::consts::TAU;
+
+/// `h_max`: the EMT integration's smallest internal step and up.
+const H_MAX_RANGE: Range = Range::at_least(network::emt::MIN_H_MAX_S, "must be at least 1e-9 s");
 
 fmu_common::variable_table! {
     model CascadedNetworkFmu;
     defaults d: NetworkDefaults;
+    initial outputs depend on fmu_common::table::parameters_and_inputs;
 
     /// Value references: globals below 100, DG `k` (1-based) at `100·k + offset`.
     pub mod vr {
@@ -33,40 +38,41 @@ fmu_common::variable_table! {
         /// EMT: longest internal integration step (trapezoidal rule); at least 1e-9 s, at
         /// most 1e7 internal steps per communication step
         H_MAX = 1, "h_max": parameter Real { unit: "s", start: H_MAX_DEFAULT_S }
-            => h_max_s, check finite;
+            => h_max_s, range H_MAX_RANGE;
         /// Load resistance (series R-L load at the PCC); inf = open circuit (no load), R_load =
         /// L_load = 0 = short circuit (both warned)
         R_LOAD = 2, "R_load": input Real { unit: "Ohm", start: d.r_load_ohm }
-            => r_load, check open_or_load_value;
+            => r_load, range Range::NON_NEGATIVE_OR_INF;
         /// Load inductance
         L_LOAD = 3, "L_load": input Real { unit: "H", start: d.l_load_h }
-            => l_load, check load_value;
+            => l_load, range Range::NON_NEGATIVE;
         /// Sample period of the DGs' double loops (source_k = 2, phasor: the closed loop's
         /// Thevenin equivalent)
         T_S = 10, "T_s": parameter Real { unit: "s", start: controller::SAMPLE_PERIOD_S }
-            => t_s, check finite;
+            => t_s, range Range::POSITIVE;
     }
 
-    // Each DG's circuit (a parameter must be finite and >= 0) and inputs (finite).
+    // Each DG's circuit (a parameter must be finite and >= 0), its double loop (the gains'
+    // ranges, checked when set) and inputs (finite).
     for k in Dg {
         /// line inductance
         L_LINE = 0, "L_line": parameter Real { unit: "H", start: d.branches[k - 1].l_line_h }
-            => branches[k - 1].l_line_h, check circuit_parameter;
+            => branches[k - 1].l_line_h, range Range::NON_NEGATIVE;
         /// line resistance
         R_LINE = 1, "R_line": parameter Real { unit: "Ohm", start: d.branches[k - 1].r_line_ohm }
-            => branches[k - 1].r_line_ohm, check circuit_parameter;
+            => branches[k - 1].r_line_ohm, range Range::NON_NEGATIVE;
         /// filter inductance
         L_F = 2, "L_f": parameter Real { unit: "H", start: d.branches[k - 1].l_f_h }
-            => branches[k - 1].l_f_h, check circuit_parameter;
+            => branches[k - 1].l_f_h, range Range::NON_NEGATIVE;
         /// filter inductor resistance
         R_F = 3, "R_f": parameter Real { unit: "Ohm", start: d.branches[k - 1].r_f_ohm }
-            => branches[k - 1].r_f_ohm, check circuit_parameter;
+            => branches[k - 1].r_f_ohm, range Range::NON_NEGATIVE;
         /// filter capacitance (0: no capacitor)
         C_F = 4, "C_f": parameter Real { unit: "F", start: d.branches[k - 1].c_f_f }
-            => branches[k - 1].c_f_f, check circuit_parameter;
+            => branches[k - 1].c_f_f, range Range::NON_NEGATIVE;
         /// damping resistance in series with C_f
         R_D = 5, "R_d": parameter Real { unit: "Ohm", start: d.branches[k - 1].r_d_ohm }
-            => branches[k - 1].r_d_ohm, check circuit_parameter;
+            => branches[k - 1].r_d_ohm, range Range::NON_NEGATIVE;
         /// what drives the filter: 1 = the command (V_ref_k, theta_k; v_ref_k), 2 = the DG's
         /// double loop (phasor: the closed loop's Thevenin equivalent G V_ref - Z_o I from
         /// kp_v_k ... u_max_k and T_s; EMT: v_ref_k is its bridge voltage); needs C_f > 0
@@ -74,26 +80,26 @@ fmu_common::variable_table! {
             => sources[k - 1], check source_code;
         /// double loop (source 2): outer loop's proportional gain
         KP_V = 31, "kp_v": parameter Real { unit: "A/V", start: d.sources[k - 1].inner.kp_v_a_per_v }
-            => gains[k - 1].kp_v_a_per_v, check finite;
+            => gains[k - 1].kp_v_a_per_v, range GainsSpec::KP_V;
         /// double loop: resonant gain
         KR_V = 32, "kr_v": parameter Real { unit: "A/(V.s)", start: d.sources[k - 1].inner.kr_v_a_per_vs }
-            => gains[k - 1].kr_v_a_per_vs, check finite;
+            => gains[k - 1].kr_v_a_per_vs, range GainsSpec::KR_V;
         /// double loop: damping of the resonance
         W_R = 33, "w_r": parameter Real { unit: "rad/s", start: d.sources[k - 1].inner.w_r_rad_s }
-            => gains[k - 1].w_r_rad_s, check finite;
+            => gains[k - 1].w_r_rad_s, range GainsSpec::W_R;
         /// double loop: inner loop's proportional gain, > 0
         KP_I = 34, "kp_i": parameter Real { unit: "Ohm", start: d.sources[k - 1].inner.kp_i_v_per_a }
-            => gains[k - 1].kp_i_v_per_a, check finite;
+            => gains[k - 1].kp_i_v_per_a, range GainsSpec::KP_I;
         /// double loop: feed-forward of the string current, in [0, 1]
         K_FF_I = 35, "k_ff_i": parameter Real { unit: "1", start: d.sources[k - 1].inner.k_ff_i }
-            => gains[k - 1].k_ff_i, check finite;
+            => gains[k - 1].k_ff_i, range GainsSpec::K_FF_I;
         /// double loop: feed-forward of the output voltage, in [0, 1]
         K_FF_V = 36, "k_ff_v": parameter Real { unit: "1", start: d.sources[k - 1].inner.k_ff_v }
-            => gains[k - 1].k_ff_v, check finite;
+            => gains[k - 1].k_ff_v, range GainsSpec::K_FF_V;
         /// double loop: bridge voltage limit, peak (INF: none; not modelled in phasor)
         U_MAX = 37, "u_max": parameter Real {
             unit: "V", start: d.sources[k - 1].inner.u_max_v.unwrap_or(f64::INFINITY)
-        } => gains[k - 1].u_max_v, check not_nan;
+        } => gains[k - 1].u_max_v, range GainsSpec::U_MAX;
         /// phasor: RMS amplitude of the inverter voltage
         V_REF = 10, "V_ref": input Real { unit: "V", start: d.v_pcc_v / d.n() as f64 }
             => v_rms[k - 1], check finite;
@@ -201,16 +207,6 @@ impl CascadedNetworkFmu {
         }
     }
 
-    /// `u_max_k`: any value but NaN when set (`+INF`: no limit; the range is checked when the
-    /// circuit is built).
-    fn not_nan(&self, value: f64) -> Result<(), String> {
-        if value.is_nan() {
-            Err(not_finite(value))
-        } else {
-            Ok(())
-        }
-    }
-
     /// Inlined into `fmi2SetReal` (every per-DG input names it); the message is built out of
     /// line.
     #[inline(always)]
@@ -220,31 +216,5 @@ impl CascadedNetworkFmu {
         } else {
             Err(not_finite(value))
         }
-    }
-
-    fn load_value(&self, value: f64) -> Result<(), String> {
-        self.finite(value)?;
-        if value < 0.0 {
-            return Err(format!(
-                "load {value} must be >= 0 (R_load = 0 and L_load = 0 is a short circuit)"
-            ));
-        }
-        Ok(())
-    }
-
-    /// A load, or `+inf`: an open circuit (no load).
-    fn open_or_load_value(&self, value: f64) -> Result<(), String> {
-        if value == f64::INFINITY {
-            return Ok(());
-        }
-        self.load_value(value)
-    }
-
-    fn circuit_parameter(&self, value: f64) -> Result<(), String> {
-        self.finite(value)?;
-        if value < 0.0 {
-            return Err(format!("circuit parameter {value} must be >= 0"));
-        }
-        Ok(())
     }
 }

@@ -7,6 +7,7 @@
 
 #![forbid(unsafe_code)]
 
+mod range;
 mod resources;
 pub mod table;
 mod unit;
@@ -15,6 +16,7 @@ pub use resources::{
     defaults_from_json, read_defaults, read_resource, ResourceDefaults, MAX_RESOURCE_BYTES,
 };
 
+pub use range::{Range, BELOW_ONE, SMALLEST_POSITIVE};
 pub use unit::{any_double_loop, GainsSpec};
 
 use fmi_export::model::{capabilities, log_categories, BaseType, Fmi2Model, VariableInfo};
@@ -38,6 +40,24 @@ pub fn intern(name: String) -> &'static str {
         return s;
     }
     let s: &'static str = Box::leak(name.into_boxed_str());
+    set.insert(s);
+    s
+}
+
+/// A `'static` copy of a list of value references made at run time (the `dependencies` of a
+/// table whose size depends on the configuration), stored once per distinct list, as
+/// [`intern`].
+#[inline(never)]
+pub fn intern_vrs(vrs: Vec<u32>) -> &'static [u32] {
+    static LISTS: OnceLock<Mutex<HashSet<&'static [u32]>>> = OnceLock::new();
+    let mut set = LISTS
+        .get_or_init(|| Mutex::new(HashSet::new()))
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some(s) = set.get(vrs.as_slice()) {
+        return s;
+    }
+    let s: &'static [u32] = Box::leak(vrs.into_boxed_slice());
     set.insert(s);
     s
 }

@@ -3,7 +3,9 @@
 //!
 //! A row names the variable's `vr` constant and value reference, its FMI name, causality, type
 //! (unit, start, min, max), its description (the row's doc comment) and the place in the model
-//! that holds its value; a settable row may name a check (`fn(&self, value) -> Result<(),
+//! that holds its value; a settable Real row may name its [`Range`](crate::Range) (`range
+//! EXPR`: its `min`/`max` in the XML and the first check `fmi2SetReal` runs, so that the declared
+//! range is the accepted one), and a settable row a check (`fn(&self, value) -> Result<(),
 //! String>`, run before the value is stored) and a hook (`fn(&mut self)`, run after). From the
 //! rows the macro generates
 //!
@@ -108,6 +110,8 @@ pub trait Copies {
     fn description(d: &Self::Defaults, k: usize, what: &str) -> String;
 }
 
+pub use __private::{parameters, parameters_and_inputs};
+
 /// What the macro's expansion refers to.
 #[doc(hidden)]
 pub mod __private {
@@ -115,6 +119,54 @@ pub mod __private {
     pub use fmi_export::state_io::{Reader, Writer};
     pub use fmi_export::Logger;
     pub use model_description::builder::{VarDef, VarType};
+
+    /// A row's type with the `min`/`max` of its [`Range`](crate::Range) (a Real's).
+    pub fn ranged(ty: VarType, r: &crate::Range) -> VarType {
+        match ty {
+            VarType::Real {
+                unit,
+                start,
+                nominal,
+                ..
+            } => VarType::Real {
+                unit,
+                start,
+                min: r.min,
+                max: r.max,
+                nominal,
+            },
+            other => other,
+        }
+    }
+
+    /// Every InitialUnknown output of `rows` depends on the Knowns of Initialization Mode that
+    /// `known` selects (FMI 2.0 §2.2.8: inputs and variables with initial exact or approx),
+    /// in row order: the table's `initial outputs depend on` rule.
+    pub fn initial_dependencies(rows: &mut [VarDef], known: fn(&VarDef) -> bool) {
+        use model_description::{Causality, Initial};
+        let vrs: ::std::vec::Vec<u32> = rows.iter().filter(|r| known(r)).map(|r| r.vr).collect();
+        let vrs = crate::intern_vrs(vrs);
+        for r in rows.iter_mut() {
+            let unknown = r.causality == Causality::Output
+                && matches!(
+                    r.effective_initial(),
+                    Some(Initial::Approx | Initial::Calculated)
+                );
+            if unknown {
+                r.init_depends_on = Some(vrs);
+            }
+        }
+    }
+
+    /// `initial outputs depend on`: the parameters (fixed or tunable; initial exact).
+    pub fn parameters(r: &VarDef) -> bool {
+        r.causality == model_description::Causality::Parameter
+    }
+
+    /// `initial outputs depend on`: the parameters and the inputs.
+    pub fn parameters_and_inputs(r: &VarDef) -> bool {
+        parameters(r) || r.causality == model_description::Causality::Input
+    }
 
     /// A row's description: its doc comment, which arrives as `" text"` (one space after `///`;
     /// continuation lines are joined with that space).
@@ -147,17 +199,18 @@ macro_rules! variable_table {
         model $Model:ty;
         defaults $d:ident: $Defaults:ty;
         $(outputs depend on $deps:expr;)?
+        $(initial outputs depend on $ideps:expr;)?
         $(#[$vr_meta:meta])*
         pub mod $vr:ident { $($vr_item:item)* }
         $( $(for $k:ident in $Cp:ty)? { $($rows:tt)* } )*
     ) => {
         $crate::variable_table!(@sections
-            [$Model] [$d: $Defaults] [$($deps)?] [$(#[$vr_meta])*] [$vr] [$($vr_item)*]
+            [$Model] [$d: $Defaults] [$($deps)?] [$($ideps)?] [$(#[$vr_meta])*] [$vr] [$($vr_item)*]
             $( [$($k, $Cp)?] { $($rows)* } )*
         );
     };
     (@sections
-        [$Model:ty] [$d:ident: $Defaults:ty] $deps:tt [$(#[$vr_meta:meta])*] [$vr:ident] [$($vr_item:item)*]
+        [$Model:ty] [$d:ident: $Defaults:ty] $deps:tt [$($ideps:expr)?] [$(#[$vr_meta:meta])*] [$vr:ident] [$($vr_item:item)*]
         $(
             $hdr:tt
             {
@@ -165,7 +218,7 @@ macro_rules! variable_table {
                     $(#[doc = $doc:literal])+
                     $C:ident = $num:literal, $name:literal: $caus:ident $T:ident $targs:tt
                         => $root:ident $(. $seg:tt)* $([$idx:expr] $(. $tail:ident)*)? $(as $conv:ty)?
-                        $(, check $check:ident)? $(, then $then:ident)?;
+                        $(, range $range:expr)? $(, check $check:ident)? $(, then $then:ident)?;
                 )*
             }
         )*
@@ -185,8 +238,9 @@ macro_rules! variable_table {
             let mut rows = ::std::vec::Vec::new();
             $(
                 $crate::__table_vars!(rows, $d, $deps, $vr, $hdr,
-                    $( ($C, $name, $caus, $T $targs, [$($doc),+]) )*);
+                    $( ($C, $name, $caus, $T $targs, [$($range)?], [$($doc),+]) )*);
             )*
+            $( $crate::table::__private::initial_dependencies(&mut rows, $ideps); )?
             rows
         }
 
@@ -197,7 +251,7 @@ macro_rules! variable_table {
                     $hdr {
                         $(
                             ($C, $T, $caus, { $root $(. $seg)* $([$idx] $(. $tail)*)? }, [$(as $conv)?],
-                                [$($check)?], [$($then)?])
+                                [$($range)?], [$($check)?], [$($then)?])
                         )*
                     }
                 )*

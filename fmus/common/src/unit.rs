@@ -3,6 +3,7 @@
 //! equivalent from them (phasor fidelity, `source_k = 2`). One reading of the configuration
 //! ([`GainsSpec::of_config`]) for both, so that they hold the same numbers.
 
+use crate::Range;
 use controller::InnerGains;
 use design::{Config, DgModel};
 use serde::{Deserialize, Serialize};
@@ -48,14 +49,34 @@ impl GainsSpec {
         }
     }
 
+    /// The range of each gain (`InnerGains::validate`'s rules), which both FMUs' rows declare
+    /// and check when set: `kp_v`, `kr_v`, `w_r` finite and `>= 0`, `kp_i > 0`, the
+    /// feed-forwards in `[0, 1]`, `u_max > 0` or `INF`.
+    pub const KP_V: Range = Range::NON_NEGATIVE;
+    pub const KR_V: Range = Range::NON_NEGATIVE;
+    pub const W_R: Range = Range::NON_NEGATIVE;
+    pub const KP_I: Range = Range::POSITIVE;
+    pub const K_FF_I: Range = Range::UNIT;
+    pub const K_FF_V: Range = Range::UNIT;
+    pub const U_MAX: Range = Range::POSITIVE_OR_INF;
+
+    /// The range of the gain (or line-drop value) `controller::InnerError` names.
+    pub fn range_of(field: &str) -> Range {
+        match field {
+            "kp_v_a_per_v" => Self::KP_V,
+            "kr_v_a_per_vs" => Self::KR_V,
+            "w_r_rad_s" => Self::W_R,
+            "kp_i_v_per_a" => Self::KP_I,
+            "k_ff_i" => Self::K_FF_I,
+            "k_ff_v" => Self::K_FF_V,
+            "u_max_v" => Self::U_MAX,
+            _ => Range::NON_NEGATIVE,
+        }
+    }
+
     /// What the range check (`InnerGains::validate`) asks of the gain it names.
     pub fn range(field: &str) -> &'static str {
-        match field {
-            "kp_i_v_per_a" => "must be > 0",
-            "k_ff_i" | "k_ff_v" => "must be in [0, 1]",
-            "u_max_v" => "must be > 0 (INF: no limit)",
-            _ => "must be finite and >= 0",
-        }
+        Self::range_of(field).what
     }
 
     pub fn of(g: &InnerGains<f64>) -> GainsSpec {

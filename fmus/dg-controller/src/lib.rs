@@ -145,11 +145,16 @@ mod tests {
                 _ => {}
             }
         }
-        // A law parameter the law refuses is named by its FMI name.
+        // A value outside its row's range is refused when set; a combination the law refuses
+        // when initialisation ends, named by its FMI name.
         let mut m = model(&dir);
-        m.set_real(vr::W_PSI, -1.0, &log).unwrap();
+        assert_eq!(
+            m.set_real(vr::W_PSI, -1.0, &log).unwrap_err(),
+            "out of range (must be >= 1e-300 (w dt must not underflow))"
+        );
+        m.set_real(vr::F_MAX, d.f_min_hz, &log).unwrap();
         let e = m.exit_initialization_mode(&log).unwrap_err();
-        assert_eq!(e, "parameter w_psi: out of range");
+        assert_eq!(e, "parameter f_max: out of range");
         // Outputs and the other types have no setter.
         assert!(m.set_real(vr::F, 1.0, &log).is_err());
         assert!(m.set_integer(vr::FLAGS, 1, &log).is_err());
@@ -160,7 +165,7 @@ mod tests {
     fn the_units_parameters_are_refused_by_their_fmi_names() {
         let dir = resources("unit-refusals");
         let log = Logger::silent("test");
-        // Out of range: reported when initialisation ends, named as in the XML, with the range.
+        // Out of range: refused when set, with the range (the layer names the variable).
         for (v, x, fidelity, want) in [
             (
                 vr::KP_I,
@@ -225,8 +230,9 @@ mod tests {
         ] {
             let mut m = model(&dir);
             m.set_integer(vr::FIDELITY, fidelity, &log).unwrap();
-            m.set_real(v, x, &log).unwrap();
-            assert_eq!(m.exit_initialization_mode(&log).unwrap_err(), want);
+            let e = m.set_real(v, x, &log).unwrap_err();
+            let range = want.split_once(": out of range ").unwrap().1;
+            assert_eq!(e, format!("out of range {range}"));
         }
         // Not finite (NaN for u_max, whose +INF means no limit): refused when set.
         let mut m = model(&dir);

@@ -235,6 +235,7 @@ impl Fmi2Model for DgControllerFmu {
     /// Not used: the GUID depends on `resources/controller.json` (see `expected_guid`).
     const GUID: &'static str = "";
     const LOG_CATEGORIES: &'static [LogCategory] = &[];
+    const GUID_RESOURCES: &'static [&'static str] = &[DEFAULTS_FILE];
 
     fn expected_guid(resource_dir: Option<&Path>) -> Result<Cow<'static, str>, String> {
         let (_, d) = fmu_common::read_defaults::<ControllerDefaults>(resource_dir)?;

@@ -124,9 +124,7 @@ pub unsafe fn instantiate<M: Fmi2Model>(
         let expected = M::expected_guid(resource_dir.as_deref())
             .map_err(|e| format!("cannot determine this FMU's GUID: {e}"))?;
         if guid != expected {
-            return Err(format!(
-                "fmuGUID \"{guid}\" does not match this FMU's GUID \"{expected}\" (the binary and modelDescription.xml do not belong together)"
-            ));
+            return Err(guid_mismatch(&guid, &expected, M::GUID_RESOURCES));
         }
         let ctor = CtorArgs {
             name: name_c.to_string_lossy().into_owned(),
@@ -323,4 +321,22 @@ pub unsafe fn terminate<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
 pub unsafe fn reset<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe { with_instance::<M, _>(c, Func::Reset, |inst| inst.reset()) }
+}
+
+/// Why `fmi2Instantiate` refuses a GUID: with the resource files the binary computes its GUID
+/// from (`Fmi2Model::GUID_RESOURCES`), those files and what to do.
+#[cold]
+fn guid_mismatch(guid: &str, expected: &str, resources: &[&str]) -> String {
+    if resources.is_empty() {
+        return format!(
+            "fmuGUID \"{guid}\" does not match this FMU's GUID \"{expected}\" (the binary and modelDescription.xml do not belong together)"
+        );
+    }
+    let files: Vec<String> = resources.iter().map(|f| format!("resources/{f}")).collect();
+    let files = files.join(", ");
+    format!(
+        "{files} does not belong to modelDescription.xml: its contents give the GUID \"{expected}\", the description (fmuGUID) has \"{guid}\". \
+         The start values and the interface come from {files}, so it was edited after the FMU was built, or comes from another build; \
+         rebuild the FMU (cascade-fmu build) instead of editing it, or set the values as parameters"
+    )
 }

@@ -7,22 +7,23 @@
 #[macro_export]
 macro_rules! __table_vars {
     ($rows:ident, $d:ident, $deps:tt, $vr:ident, [],
-        $( ($C:ident, $name:literal, $caus:ident, $T:ident $targs:tt, [$($doc:literal),+]) )*) => {
+        $( ($C:ident, $name:literal, $caus:ident, $T:ident $targs:tt, $range:tt, [$($doc:literal),+]) )*) => {
         $(
             $rows.push($crate::__table_deps!($caus, $deps,
-                $crate::table::__private::VarDef::$caus($name, $vr::$C, $crate::__table_type!($T $targs))
+                $crate::table::__private::VarDef::$caus($name, $vr::$C,
+                    $crate::__table_ranged!($crate::__table_type!($T $targs), $range))
                     .describe($crate::table::__private::doc_text(::core::concat!($($doc),+)))));
         )*
     };
     ($rows:ident, $d:ident, $deps:tt, $vr:ident, [$k:ident, $Cp:ty],
-        $( ($C:ident, $name:literal, $caus:ident, $T:ident $targs:tt, [$($doc:literal),+]) )*) => {
+        $( ($C:ident, $name:literal, $caus:ident, $T:ident $targs:tt, $range:tt, [$($doc:literal),+]) )*) => {
         for $k in 1..=<$Cp as $crate::table::Copies>::count_in($d) {
             $(
                 $rows.push($crate::__table_deps!($caus, $deps,
                     $crate::table::__private::VarDef::$caus(
                         $crate::table::__private::intern(<$Cp as $crate::table::Copies>::name($name, $k)),
                         <$Cp as $crate::table::Copies>::vr($k, $vr::$C),
-                        $crate::__table_type!($T $targs),
+                        $crate::__table_ranged!($crate::__table_type!($T $targs), $range),
                     )
                     .describe($crate::table::__private::intern(
                         <$Cp as $crate::table::Copies>::description(
@@ -30,6 +31,18 @@ macro_rules! __table_vars {
                     ))));
             )*
         }
+    };
+}
+
+/// A row's type with its range's `min`/`max` (none: the type as written).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __table_ranged {
+    ($ty:expr, []) => {
+        $ty
+    };
+    ($ty:expr, [$range:expr]) => {
+        $crate::table::__private::ranged($ty, &$range)
     };
 }
 
@@ -199,7 +212,7 @@ macro_rules! __table_dispatch {
     ($op:ident $W:ident, $s:ident, $v:ident, $val:tt, $vr:ident, {
         $(
             $hdr:tt {
-                $( ($C:ident, $T:ident, $caus:ident, $place:tt, $conv:tt, $check:tt, $then:tt) )*
+                $( ($C:ident, $T:ident, $caus:ident, $place:tt, $conv:tt, $range:tt, $check:tt, $then:tt) )*
             }
         )*
     }) => {
@@ -209,7 +222,7 @@ macro_rules! __table_dispatch {
                     && $crate::__table_is_flat!($hdr) => {
                     $crate::__table_if_flat!($hdr, { $crate::__table_if_type!($W, $T, {
                         $crate::__table_if_allows!($op, $caus, {
-                            $crate::__table_do!($op $T, $s, $place, $conv, $val, $check, $then);
+                            $crate::__table_do!($op $T, $s, $place, $conv, $val, $range, $check, $then);
                         });
                     }); });
                 }
@@ -218,7 +231,7 @@ macro_rules! __table_dispatch {
         }
         $(
             $crate::__table_copies!($op $W, $s, $v, $val, $vr, $hdr {
-                $( ($C, $T, $caus, $place, $conv, $check, $then) )*
+                $( ($C, $T, $caus, $place, $conv, $range, $check, $then) )*
             });
         )*
     };
@@ -244,11 +257,16 @@ macro_rules! __table_copies {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __table_do {
-    (get $T:ident, $s:ident, { $($place:tt)* }, [$($conv:tt)*], [], $check:tt, $then:tt) => {
+    (get $T:ident, $s:ident, { $($place:tt)* }, [$($conv:tt)*], [], $range:tt, $check:tt, $then:tt) => {
         return ::core::option::Option::Some($crate::__table_read!($T, $s.$($place)* $($conv)*));
     };
-    (set $T:ident, $s:ident, { $($place:tt)* }, $conv:tt, [$val:ident], [$($check:ident)?],
-        [$($then:ident)?]) => {
+    (set $T:ident, $s:ident, { $($place:tt)* }, $conv:tt, [$val:ident], [$($range:expr)?],
+        [$($check:ident)?], [$($then:ident)?]) => {
+        $(
+            if let ::core::result::Result::Err(e) = $crate::Range::check(&$range, $val) {
+                return ::core::option::Option::Some(::core::result::Result::Err(e));
+            }
+        )?
         $(
             if let ::core::result::Result::Err(e) = $s.$check($val) {
                 return ::core::option::Option::Some(::core::result::Result::Err(e));
@@ -258,7 +276,8 @@ macro_rules! __table_do {
         $( $s.$then(); )?
         return ::core::option::Option::Some(::core::result::Result::Ok(()));
     };
-    (store $T:ident, $s:ident, { $($place:tt)* }, $conv:tt, [$val:ident], $check:tt, $then:tt) => {
+    (store $T:ident, $s:ident, { $($place:tt)* }, $conv:tt, [$val:ident], $range:tt, $check:tt,
+        $then:tt) => {
         $crate::__table_write!($T, $s.$($place)*, $val);
         return true;
     };
