@@ -1,5 +1,6 @@
-//! Writing `.fmu` archives: `modelDescription.xml`, `binaries/linux64/<id>.so`, `resources/`
-//! and `documentation/index.html`, zipped deterministically (sorted entries, fixed times and
+//! Writing `.fmu` archives: `modelDescription.xml`, `binaries/linux64/<id>.so` (stripped, the
+//! build machine's paths remapped), `resources/`, `documentation/index.html` and
+//! `documentation/licenses/` ([`crate::licenses`]), zipped deterministically (sorted entries, fixed times and
 //! permissions) so that the same inputs give the same bytes.
 
 use design::Config;
@@ -23,8 +24,71 @@ fn workspace_root() -> Option<PathBuf> {
     root.join("Cargo.toml").is_file().then_some(root)
 }
 
+/// The `--remap-path-prefix` flags that keep the build machine's paths out of a binary: the
+/// cargo home (registry sources, git checkouts), the toolchain's sysroot (its `rust-src`) and
+/// the workspace, each to a fixed name. Absolute paths only; later flags win in rustc.
+pub fn remap_flags(cargo_home: &Path, sysroot: Option<&Path>, workspace: &Path) -> Vec<String> {
+    let mut flags = Vec::new();
+    let mut remap = |from: &Path, to: &str| {
+        if from.is_absolute() {
+            flags.push(format!("--remap-path-prefix={}={to}", from.display()));
+        }
+    };
+    remap(workspace, "/cascade-fmu");
+    if let Some(s) = sysroot {
+        remap(s, "/rustc-sysroot");
+    }
+    remap(
+        &cargo_home.join("registry").join("src"),
+        "/cargo/registry/src",
+    );
+    remap(
+        &cargo_home.join("git").join("checkouts"),
+        "/cargo/git/checkouts",
+    );
+    flags
+}
+
+/// Where cargo keeps its registry: `CARGO_HOME`, else `~/.cargo`.
+fn cargo_home() -> Option<PathBuf> {
+    std::env::var_os("CARGO_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cargo")))
+}
+
+/// The toolchain's sysroot (`rustc --print sysroot`), if rustc answers.
+fn sysroot() -> Option<PathBuf> {
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let out = Command::new(rustc)
+        .args(["--print", "sysroot"])
+        .output()
+        .ok()?;
+    let s = String::from_utf8(out.stdout).ok()?;
+    out.status
+        .success()
+        .then(|| PathBuf::from(s.trim()))
+        .filter(|p| p.is_absolute())
+}
+
+/// The rustflags of an FMU binary's build: the caller's (`CARGO_ENCODED_RUSTFLAGS` or
+/// `RUSTFLAGS`) followed by [`remap_flags`], as `CARGO_ENCODED_RUSTFLAGS` encodes them.
+fn fmu_rustflags(root: &Path) -> String {
+    let mut flags: Vec<String> = match std::env::var("CARGO_ENCODED_RUSTFLAGS") {
+        Ok(e) if !e.is_empty() => e.split('\x1f').map(str::to_string).collect(),
+        _ => std::env::var("RUSTFLAGS")
+            .map(|f| f.split_whitespace().map(str::to_string).collect())
+            .unwrap_or_default(),
+    };
+    let root = root.canonicalize().unwrap_or_else(|_| root.to_path_buf());
+    if let Some(home) = cargo_home() {
+        flags.extend(remap_flags(&home, sysroot().as_deref(), &root));
+    }
+    flags.join("\x1f")
+}
+
 /// The release cdylib of `package`: rebuilt with cargo when the source tree is at hand (so it
-/// is never stale), otherwise taken from beside this executable.
+/// is never stale; with the build machine's paths remapped, [`remap_flags`], and stripped by
+/// the release profile), otherwise taken from beside this executable.
 pub fn cdylib(package: &str, stem: &str) -> Result<PathBuf, String> {
     let file = format!("lib{stem}.so");
     if let Some(root) = workspace_root() {
@@ -39,6 +103,8 @@ pub fn cdylib(package: &str, stem: &str) -> Result<PathBuf, String> {
                 "--manifest-path",
             ])
             .arg(root.join("Cargo.toml"))
+            .env_remove("RUSTFLAGS")
+            .env("CARGO_ENCODED_RUSTFLAGS", fmu_rustflags(&root))
             .status();
         if let Ok(s) = status {
             if !s.success() {
@@ -67,6 +133,17 @@ pub fn cdylib(package: &str, stem: &str) -> Result<PathBuf, String> {
             exe.display()
         ))
     }
+}
+
+/// `documentation/licenses/` of the binary of `package` ([`crate::licenses`]): needs the
+/// source tree and cargo, as [`cdylib`] does to build it.
+pub fn licenses(package: &str) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let root = workspace_root().ok_or_else(|| {
+        format!(
+            "documentation/licenses of {package} is made from `cargo metadata` of the cascade-fmu source tree, which is not at hand"
+        )
+    })?;
+    crate::licenses::for_package(&root, package)
 }
 
 /// Zips `entries` (path in the archive, bytes) deterministically.
@@ -256,11 +333,12 @@ pub fn build_all(cfg: &Config, out: &Path) -> Result<Vec<PathBuf>, String> {
         let so_path = cdylib(pkg, stem)?;
         let so = std::fs::read(&so_path)
             .map_err(|e| format!("cannot read {}: {e}", so_path.display()))?;
-        let entries = if id == DG_CONTROLLER.2 {
+        let mut entries = if id == DG_CONTROLLER.2 {
             dg_controller_entries(cfg, &so)?
         } else {
             cascaded_network_entries(cfg, &so)?
         };
+        entries.extend(licenses(pkg)?);
         let bytes = zip_bytes(entries)?;
         fmus.push((format!("resources/{id}.fmu"), bytes.clone()));
         files.push((out.join(format!("{id}.fmu")), bytes));

@@ -110,12 +110,21 @@ pub fn model_info<M: Fmi2Model>(base: ModelInfo) -> ModelInfo {
 }
 
 /// The `ModelInfo` every FMU of this project shares: name = modelIdentifier = `M`'s, the
-/// description, our version and generation tool, SI units, and a default experiment of the
+/// description, our version and generation tool, author, copyright and licence (the
+/// workspace's `authors` and `license`), SI units, and a default experiment of the
 /// paper's Case 1 (3 s at the 12.8 kHz control rate).
 pub fn project_model_info<M: Fmi2Model>(description: &'static str) -> ModelInfo {
     model_info::<M>(ModelInfo {
         description: Some(description),
         generation_tool: Some(concat!("cascade-fmu ", env!("CARGO_PKG_VERSION"))),
+        // From the workspace's Cargo.toml (`authors`, `license`).
+        author: Some(env!("CARGO_PKG_AUTHORS")),
+        copyright: Some(concat!(
+            "Copyright (c) ",
+            env!("CARGO_PKG_AUTHORS"),
+            "; the notices of the software the binaries contain are in documentation/licenses/"
+        )),
+        license: Some(env!("CARGO_PKG_LICENSE")),
         version: Some(env!("CARGO_PKG_VERSION")),
         default_experiment: Some(model_description::DefaultExperiment {
             start_time: Some(0.0),
