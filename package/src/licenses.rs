@@ -8,7 +8,8 @@
 //!   the SPDX texts of its `license` expression from the toolchain;
 //! - the Rust standard library: the toolchain's `share/doc/rust/COPYRIGHT-library.html` (std and
 //!   its own dependencies) with the licence texts it names (`share/doc/rust/licenses/`);
-//! - our own workspace crates: their `license` expression, with the SPDX texts.
+//! - our own workspace crates: their `license` expression, with its SPDX texts (the holder
+//!   filled in from the workspace's `authors`) in one folder, `cascade-fmu/`.
 //!
 //! `README.txt` lists them all (name, version, licence, files). Everything is sorted and read
 //! from files fixed by `Cargo.lock` and the toolchain, so the archive stays byte-reproducible,
@@ -167,6 +168,7 @@ pub fn entries(
     rustc_version: &str,
 ) -> Result<Vec<(String, Vec<u8>)>, String> {
     const DIR: &str = "documentation/licenses";
+    const OURS: &str = "cascade-fmu";
     let mut files: BTreeMap<String, Vec<u8>> = BTreeMap::new();
     let mut index = String::from(
         "Licence notices of the software this FMU's binary contains (statically linked), \
@@ -240,7 +242,17 @@ pub fn entries(
                 names.push(name);
             }
         }
-        if names.is_empty() {
+        if p.ours {
+            // Our crates share one folder: the workspace licence's texts, with the holder.
+            names = spdx(&spdx_ids(&p.license), OURS, &mut files);
+            for n in &names {
+                if let Some(t) = files.get_mut(&format!("{DIR}/{n}")) {
+                    let text = String::from_utf8_lossy(t)
+                        .replace("<year> <copyright holders>", env!("CARGO_PKG_AUTHORS"));
+                    *t = text.into_bytes();
+                }
+            }
+        } else if names.is_empty() {
             names = spdx(&spdx_ids(&p.license), &folder, &mut files);
         }
         if names.is_empty() {
@@ -351,10 +363,14 @@ mod tests {
         let l = linked_packages(METADATA, "fmu").unwrap();
         let tc = Toolchain {
             copyright_library: Some(b"<p>Apache-2.0 or MIT</p>".to_vec()),
-            texts: [("MIT", "mit"), ("Apache-2.0", "apache"), ("ISC", "isc")]
-                .into_iter()
-                .map(|(k, v)| (k.to_string(), v.as_bytes().to_vec()))
-                .collect(),
+            texts: [
+                ("MIT", "(c) <year> <copyright holders>"),
+                ("Apache-2.0", "apache"),
+                ("ISC", "isc"),
+            ]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v.as_bytes().to_vec()))
+            .collect(),
         };
         let e = entries(&l, &tc, "rustc 1.0").unwrap();
         let names: Vec<&str> = e.iter().map(|(n, _)| n.as_str()).collect();
@@ -362,8 +378,8 @@ mod tests {
             names,
             [
                 "documentation/licenses/README.txt",
-                "documentation/licenses/fmu-0.1.0/Apache-2.0.txt",
-                "documentation/licenses/fmu-0.1.0/MIT.txt",
+                "documentation/licenses/cascade-fmu/Apache-2.0.txt",
+                "documentation/licenses/cascade-fmu/MIT.txt",
                 "documentation/licenses/rust-std/Apache-2.0.txt",
                 "documentation/licenses/rust-std/COPYRIGHT-library.html",
                 "documentation/licenses/rust-std/MIT.txt",
@@ -377,5 +393,11 @@ mod tests {
             "{readme}"
         );
         assert!(!readme.contains("/nowhere"), "{readme}");
+        let mit = &e
+            .iter()
+            .find(|(n, _)| n.ends_with("cascade-fmu/MIT.txt"))
+            .unwrap()
+            .1;
+        assert_eq!(mit, b"(c) The cascade-fmu authors");
     }
 }
