@@ -153,10 +153,27 @@ fn esc(s: &str) -> String {
 }
 
 /// `documentation/index.html`: every variable of the table with its value reference, type,
-/// causality, variability, unit, start value and description.
+/// causality, variability, unit, start value, the values it accepts (its `min`/`max`) and
+/// description.
 pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str) -> String {
     let mut rows = String::new();
     for v in vars {
+        let range = match v.ty {
+            VarType::Real { min, max, .. } => {
+                let f = |x: Option<f64>| x.map(model_description::format_f64);
+                match (f(min), f(max)) {
+                    (Some(a), Some(b)) => format!("[{a}, {b}]"),
+                    (Some(a), None) => format!(">= {a}"),
+                    (None, Some(b)) => format!("<= {b}"),
+                    (None, None) => String::new(),
+                }
+            }
+            VarType::Integer { min, max, .. } => match (min, max) {
+                (Some(a), Some(b)) => format!("[{a}, {b}]"),
+                _ => String::new(),
+            },
+            _ => String::new(),
+        };
         let (ty, unit, start) = match v.ty {
             VarType::Real { unit, start, .. } => (
                 "Real",
@@ -180,7 +197,7 @@ pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str
             ),
         };
         rows.push_str(&format!(
-            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             esc(v.name),
             v.vr,
             ty,
@@ -188,6 +205,7 @@ pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str
             v.variability,
             esc(unit),
             esc(&start),
+            esc(&range),
             esc(v.description)
         ));
     }
@@ -196,7 +214,7 @@ pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str
          <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}table{{border-collapse:collapse}}\
          td,th{{border:1px solid #bbb;padding:.2em .5em;text-align:left}}</style></head><body>\n\
          <h1>{name}</h1>\n<p>{intro}</p>\n<p>FMI 2.0 Co-Simulation, model identifier <code>{id}</code>, GUID <code>{guid}</code>.</p>\n\
-         <table><tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
+         <table><tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>accepted</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
         name = esc(&md.model_name),
         intro = esc(intro),
         id = esc(md.model_identifier().unwrap_or("")),
