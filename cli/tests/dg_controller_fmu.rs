@@ -112,18 +112,14 @@ fn misuse_returns_the_standards_status_with_a_reason() {
     assert_eq!(e.status, Status::Error);
     assert!(common::logged(&inst, "dg_index"));
     drop(inst);
-    // The phase-rate option's parameters are range-checked when initialization ends.
+    // The phase-rate option's parameters are range-checked when set (their declared min/max).
     for (name, value) in [("k_psi", 1.0), ("k_psi", -0.2), ("w_psi", 0.0)] {
         let inst = fmu.instantiate("psi", false, true).unwrap();
         inst.setup_experiment(None, 0.0, None).unwrap();
         inst.enter_initialization_mode().unwrap();
-        if name == "w_psi" {
-            inst.set_real(&[fmu.real_vr("k_psi").unwrap()], &[0.5])
-                .unwrap();
-        }
-        inst.set_real(&[fmu.real_vr(name).unwrap()], &[value])
-            .unwrap();
-        let e = inst.exit_initialization_mode().unwrap_err();
+        let e = inst
+            .set_real(&[fmu.real_vr(name).unwrap()], &[value])
+            .unwrap_err();
         assert_eq!(e.status, Status::Error, "{name} = {value}");
         assert!(
             common::logged(&inst, name),

@@ -139,8 +139,10 @@ fn network_fmu_refuses_loads_and_inputs_without_an_answer() {
     inst.enter_initialization_mode().unwrap();
     inst.set_integer(&[net.integer_vr("fidelity").unwrap()], &[2])
         .unwrap();
-    inst.set_real(&reals(&net, &["h_max"]), &[1.3e-12]).unwrap();
-    let e = inst.exit_initialization_mode().unwrap_err();
+    // Below its declared min: refused when set.
+    let e = inst
+        .set_real(&reals(&net, &["h_max"]), &[1.3e-12])
+        .unwrap_err();
     assert_eq!(e.status, Status::Error);
     assert!(
         common::logged(&inst, "at least 1e-9 s"),

@@ -128,10 +128,16 @@ fn licences_of_what_the_binary_contains_are_shipped() {
                 readme.lines().any(|l| l.starts_with(krate)),
                 "{fmu}: {krate} missing in\n{readme}"
             );
+            // Our own crates share the folder cascade-fmu/.
+            let folder = if krate == "controller" {
+                "cascade-fmu/"
+            } else {
+                krate
+            };
             assert!(
                 names
                     .iter()
-                    .any(|n| n.starts_with(&format!("documentation/licenses/{krate}"))),
+                    .any(|n| n.starts_with(&format!("documentation/licenses/{folder}"))),
                 "{fmu}: no licence file of {krate}"
             );
         }
