@@ -93,6 +93,37 @@ mod tests {
         DgControllerFmu::instantiate(&args, &Logger::silent("test")).unwrap()
     }
 
+    // Issue 17 (the network read 0.0 in Initialization Mode): the controller's outputs there
+    // follow the parameters set so far, and are what fmi2ExitInitializationMode keeps.
+    #[test]
+    fn outputs_in_initialization_mode_are_the_initial_outputs() {
+        let dir = resources("init-outputs");
+        let log = Logger::silent("test");
+        let mut m = model(&dir);
+        let outs: Vec<u32> = m
+            .variables()
+            .iter()
+            .filter(|v| v.causality == fmi_export::model::Causality::Output)
+            .filter(|v| v.base_type == fmi_export::model::BaseType::Real)
+            .map(|v| v.vr)
+            .collect();
+        let read = |m: &mut DgControllerFmu| -> Vec<u64> {
+            outs.iter()
+                .map(|&v| m.get_real(v, &log).unwrap().to_bits())
+                .collect()
+        };
+        let first = read(&mut m);
+        m.set_real(vr::V_PCC, 60.0, &log).unwrap();
+        m.set_real(vr::THETA0, 1.0, &log).unwrap();
+        m.set_real(vr::I, 7.0, &log).unwrap();
+        let before = read(&mut m);
+        assert_ne!(first, before);
+        assert_ne!(m.get_real(vr::V_REF_INST, &log).unwrap(), 0.0);
+        m.exit_initialization_mode(&log).unwrap();
+        assert_eq!(before, read(&mut m));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     fn table_file_must_be_a_small_regular_file() {
         let dir = resources("table-file");
