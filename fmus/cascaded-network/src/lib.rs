@@ -262,12 +262,23 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
         let (mut m, dir) = model("source-t-s");
         m.set_integer(vr::dg(1, vr::SOURCE), 2, &log).unwrap();
-        assert!(m.set_real(vr::T_S, 0.0, &log).is_err(), "T_s > 0");
-        // The smallest accepted T_s makes a double loop whose discretisation is not finite.
-        m.set_real(vr::T_S, fmu_common::SMALLEST_POSITIVE, &log)
-            .unwrap();
-        let e = m.exit_initialization_mode(&log).unwrap_err();
-        assert!(e.contains("not finite"), "{e}");
+        // T_s in [1 ns, 1 s]: below it a double loop's discretisation is not finite.
+        for t in [
+            0.0,
+            fmu_common::SMALLEST_POSITIVE,
+            1e-9f64.next_down(),
+            1.0f64.next_up(),
+        ] {
+            assert!(m.set_real(vr::T_S, t, &log).is_err(), "T_s = {t:e}");
+        }
+        for t in [1e-9, 1.0] {
+            let (mut m, dir) = model(&format!("source-t-s-{t}"));
+            m.set_integer(vr::dg(1, vr::SOURCE), 2, &log).unwrap();
+            m.set_real(vr::T_S, t, &log).unwrap();
+            m.exit_initialization_mode(&log)
+                .unwrap_or_else(|e| panic!("T_s = {t:e}: {e}"));
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -49,7 +49,7 @@ fmu_common::variable_table! {
         /// Sample period of the DGs' double loops (source_k = 2, phasor: the closed loop's
         /// Thevenin equivalent)
         T_S = 10, "T_s": parameter Real { unit: "s", start: controller::SAMPLE_PERIOD_S }
-            => t_s, range Range::POSITIVE;
+            => t_s, range Range::between(1e-9, 1.0, "must be in [1e-9, 1] s");
     }
 
     // Each DG's circuit (a parameter must be finite and >= 0), its double loop (the gains'

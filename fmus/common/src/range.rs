@@ -85,6 +85,16 @@ impl Range {
     };
 
     /// Finite and `>= min`.
+    /// `[min, max]`, finite.
+    pub const fn between(min: f64, max: f64, what: &'static str) -> Range {
+        Range {
+            min: Some(min),
+            max: Some(max),
+            infinity: false,
+            what,
+        }
+    }
+
     pub const fn at_least(min: f64, what: &'static str) -> Range {
         Range {
             min: Some(min),

@@ -116,8 +116,18 @@ fn declared_ranges_are_the_accepted_ranges() {
     let tried = agreement::declared_ranges_are_accepted(
         &fmu,
         &rows,
-        // A filter capacitor needs a filter inductor: L_f_k = 0 with C_f_k = 0.
+        // A filter capacitor needs a filter inductor: L_f_k = 0 with C_f_k = 0; and a double
+        // loop (source_k = 2, the default) needs both: the source is then the command
+        // (source_k = 1).
         |inst, r| {
+            let k = r
+                .name
+                .strip_prefix("L_f_")
+                .or_else(|| r.name.strip_prefix("C_f_"));
+            if let Some(k) = k {
+                let source = fmu.integer_vr(&format!("source_{k}")).unwrap();
+                inst.set_integer(&[source], &[1]).unwrap();
+            }
             if let Some(k) = r.name.strip_prefix("L_f_") {
                 let c_f = fmu.real_vr(&format!("C_f_{k}")).unwrap();
                 inst.set_real(&[c_f], &[0.0]).unwrap();
