@@ -38,6 +38,8 @@ def expected_phasor(branches, v, th, w, r_load, l_load):
 
 
 def test_phasor_solution_matches_an_independent_computation(fmu_dir):
+    """With each DG's source the command (source_k = 1: its passive LC filter; the default
+    double loop is the closed loop's Thevenin equivalent, checked in the Rust tests)."""
     fmu = str(fmu_dir / "CascadedNetwork.fmu")
     with zipfile.ZipFile(fmu) as z:
         d = json.loads(z.read("resources/network.json"))
@@ -49,6 +51,7 @@ def test_phasor_solution_matches_an_independent_computation(fmu_dir):
         start[f"V_ref_{k + 1}"] = v[k]
         start[f"theta_{k + 1}"] = th[k]
         start[f"omega_{k + 1}"] = w
+        start[f"source_{k + 1}"] = 1
     res = simulate_fmu(fmu, start_values=start, output=["I", "P_1", "P_2", "P_3", "P_load"],
                        step_size=1e-3, stop_time=0.01, validate=True)
     i_rms, p = expected_phasor(d["branches"], v, th, w, 14.0, 6e-3)
