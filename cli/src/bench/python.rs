@@ -54,11 +54,21 @@ pub(super) fn section(
     let py: Value = serde_json::from_slice(&out.stdout)
         .map_err(|e| format!("the Python reference printed no JSON: {e}"))?;
     let loop_s = py["loop_s"].as_f64().ok_or("no loop_s from Python")?;
-    // Ours on the same scenario: natively (and its end state, to compare) and by FMUs.
-    let plant = Plant::new(cfg.clone())?;
+    // Ours on the same scenario: natively (and its end state, to compare) and by FMUs. The
+    // Python reference implements the open-loop DG (each DG's LC filter behind its command),
+    // so the native run it is compared with is that model; the FMUs run as built.
+    let mut open_loop = cfg.clone();
+    open_loop.set_dg_model(design::DgModel::OpenLoop);
+    let plant = Plant::new(open_loop)?;
     let sc = case1(dt, t_end)?;
     let (native_s, snap) = native_seconds(&plant, &sc, Fidelity::Phasor, 1)?;
-    let fmu_s = cosim_seconds(&opts.fmus, &plant, &sc, Fidelity::Phasor, 1)?;
+    let fmu_s = cosim_seconds(
+        &opts.fmus,
+        &Plant::new(cfg.clone())?,
+        &sc,
+        Fidelity::Phasor,
+        1,
+    )?;
     let nums = |k: &str| -> Vec<f64> {
         py[k]
             .as_array()
