@@ -5,9 +5,11 @@
 
 For each OTHER and each file: "identical" when the bytes are equal; otherwise the number of
 values that differ, the largest absolute and relative difference and where (column or JSON
-path, row). Exit status 1 if a file is missing, the shapes differ, a non-number differs, or a
-relative difference exceeds 1e-9 (what different math libraries may give: the values are the
-same computation, rounded differently in the last bits).
+path, row). Exit status 1 if a file is missing, the shapes differ, or any value differs: the
+physics takes its transcendental functions from the libm crate on every platform
+(`network::math`, `controller::Real`; docs/design.md §6.10), so one FMU file gives the same
+bits natively, under wine and under qemu. REL_LIMIT > 0 would accept last-bit differences
+(what the platforms' C math libraries gave before: up to 4.3e-15 relative).
 """
 import csv
 import json
@@ -15,7 +17,7 @@ import math
 import sys
 from pathlib import Path
 
-REL_LIMIT = 1e-9
+REL_LIMIT = 0.0
 FILES = ("results.csv", "summary.json")
 
 

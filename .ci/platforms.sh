@@ -9,8 +9,8 @@
 #      that the DLLs carry no link time;
 #   4. builds our master (the cascade-fmu binary) for Windows and for ARM64 Linux, and runs
 #      Case 1 (examples/paper-case1.toml, --engine fmu) from those same .fmu files natively,
-#      under wine and under qemu-aarch64; the results must be equal to the last bit, or the
-#      differences are printed and must stay below 1e-9 relative (.ci/compare_runs.py).
+#      under wine and under qemu-aarch64; the results must be equal to the last bit
+#      (.ci/compare_runs.py prints any difference).
 # Usage: bash .ci/platforms.sh [phasor|emt ...]   (default: both)
 # Runs on Debian 12 as root (apt-get); on a machine with the tools it installs nothing.
 set -euo pipefail
@@ -87,6 +87,9 @@ echo "identical"
 
 step "glibc floor of the Linux binaries (objdump -T: nothing above GLIBC_2.17), DLL imports and time stamps"
 rm -rf "$T/x" && mkdir -p "$T/x"
+# The C library's transcendental functions: the physics takes them from the libm crate
+# (network::math, controller::Real), never from the platform's, whose last bits differ.
+c_math='_?(a?(sin|cos|tan)h?f?|atan2f?|exp(m1|2)?f?|log(1p|2|10)?f?|powf?|hypotf?|cbrtf?|sincosf?)'
 for f in DgController CascadedNetwork; do
   (cd "$T/x" && python3 -m zipfile -e "$T/fmus/$f.fmu" "$f")
   for so in "$T/x/$f/binaries/linux64/$f.so" "$T/x/$f/binaries/aarch64-linux/$f.so"; do
@@ -96,13 +99,20 @@ for f in DgController CascadedNetwork; do
       "$(objdump -p "$so" | awk '/NEEDED/ {print $2}' | tr '\n' ' ')"
     [ "$(printf '%s\n' "$max" GLIBC_2.17 | sort -V | tail -1)" = GLIBC_2.17 ] ||
       { echo "${so#"$T/x/"} needs $max, above GLIBC_2.17"; exit 1; }
+    cm=$(objdump -T "$so" | awk '{print $NF}' | grep -xE "$c_math" | tr '\n' ' ' || true)
+    [ -z "$cm" ] || { echo "${so#"$T/x/"} calls the C library's $cm"; exit 1; }
   done
   dll="$T/x/$f/binaries/win64/$f.dll"
   printf '  binaries/win64/%s.dll imports: %s\n' "$f" \
     "$(x86_64-w64-mingw32-objdump -p "$dll" | sed -n 's/.*DLL Name: //p' | sort -u | tr '\n' ' ')"
-  # GNU ld writes the link time into the PE header unless told not to (.cargo/config.toml).
+  # GNU ld writes the link time into the PE header unless told not to (platforms::Target::link_flags).
   stamp=$(x86_64-w64-mingw32-objdump -p "$dll" | sed -n 's/^Time\/Date stamp[[:space:]]*//p')
   [ "$stamp" = 0 ] || { echo "$f.dll carries a link time ($stamp): not reproducible"; exit 1; }
+  # Only what msvcrt serves shows here (MinGW links sin, cos, … from libmingwex, inside the
+  # stripped DLL): the bit-for-bit Case 1 comparison below is the full check.
+  cm=$(x86_64-w64-mingw32-objdump -p "$dll" | awk '/DLL Name:/ {print ""} NF >= 2 {print $NF}' |
+    grep -xE "$c_math" | tr '\n' ' ' || true)
+  [ -z "$cm" ] || { echo "$f.dll imports the C library's $cm"; exit 1; }
 done
 ls -l "$T"/x/*/binaries/*/* | awk '{print "  " $5 " bytes  " $NF}' | sed "s|$T/x/||"
 

@@ -1,7 +1,7 @@
 //! The paper's Case 1 and 2 run by co-simulation of the packaged FMUs
 //! (`cascade-fmu simulate --engine fmu`): with 90 s per load the DGs reach the steady state
-//! the paper describes, in both fidelities; with the paper's 1 s per load they do not yet,
-//! and the summary says so.
+//! the paper describes, in both fidelities; with the paper's 1 s per load the default DG keeps
+//! them synchronised and the open-loop DG does not, and the summary says so.
 
 mod common;
 
@@ -10,15 +10,7 @@ use std::process::Command;
 
 fn scenario(dir: &std::path::Path, len: f64, dt: f64) -> std::path::PathBuf {
     let p = dir.join(format!("case1-{len}-{dt}.toml"));
-    let text = format!(
-        "[run]\nt_end_s = {}\ndt_s = {dt}\nrecord_dt_s = 0.5\n\
-         [[load]]\nt_start_s = 0.0\np_w = 683.0\nq_var = 185.0\n\
-         [[load]]\nt_start_s = {len}\np_w = 1350.0\nq_var = 366.0\n\
-         [[load]]\nt_start_s = {}\np_w = 2000.0\nq_var = 541.0\n",
-        3.0 * len,
-        2.0 * len
-    );
-    std::fs::write(&p, text).unwrap();
+    std::fs::write(&p, sim::scenario::case1_toml(len, dt, 0.5)).unwrap();
     p
 }
 
@@ -28,15 +20,33 @@ fn simulate(
     scheme: &str,
     out: &std::path::Path,
 ) -> Vec<Value> {
+    simulate_with(
+        &common::example("paper.toml"),
+        common::paper_fmus(),
+        sc,
+        fidelity,
+        scheme,
+        out,
+    )
+}
+
+fn simulate_with(
+    config: &std::path::Path,
+    fmus: &std::path::Path,
+    sc: &std::path::Path,
+    fidelity: &str,
+    scheme: &str,
+    out: &std::path::Path,
+) -> Vec<Value> {
     let o = Command::new(env!("CARGO_BIN_EXE_cascade-fmu"))
         .args(["simulate", "--engine", "fmu", "--config"])
-        .arg(common::example("paper.toml"))
+        .arg(config)
         .arg("--scenario")
         .arg(sc)
         .args(["--fidelity", fidelity, "--scheme", scheme, "--out"])
         .arg(out)
         .arg("--fmus")
-        .arg(common::paper_fmus())
+        .arg(fmus)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -120,15 +130,43 @@ fn case1_steady_state_through_the_fmus_both_fidelities() {
     }
 }
 
+/// With the paper's 1 s per load (`examples/paper-case1.toml`), the default DG (the double
+/// loop) keeps the DGs, started in phase, synchronised through the load steps: the spread at
+/// the end of each interval is at most 1e-4 Hz (docs/design.md §11.7). The open-loop DG, with
+/// its filter in the string, is not synchronised at any interval's end, and the summary says
+/// so.
 #[test]
-fn paper_timing_is_reported_as_not_synchronised() {
+fn paper_timing_synchronised_by_default_and_not_with_the_open_loop_dg() {
     let tmp = tempfile::tempdir().unwrap();
-    let opt = simulate(
-        &common::example("paper-case1.toml"),
+    let sc = common::example("paper-case1.toml");
+    let opt = simulate(&sc, "emt", "optimal", &tmp.path().join("emt"));
+    for o in &opt {
+        let spread = o["f_spread_hz"].as_f64().unwrap();
+        eprintln!(
+            "double loop, EMT, [{}, {}] s: spread {spread:.2e} Hz",
+            o["t_start"], o["t_end"]
+        );
+        assert!(spread <= 1e-4, "{spread}");
+    }
+    let cfg = common::paper_config_with("dg_model = \"open-loop\"");
+    let (_keep, fmus) = common::build_fmus(cfg.path());
+    let open = simulate_with(
+        cfg.path(),
+        &fmus,
+        &sc,
         "emt",
         "optimal",
-        &tmp.path().join("emt"),
+        &tmp.path().join("open"),
     );
-    assert!(opt.iter().all(|o| o["synchronised"] == Value::Bool(false)));
-    assert!(opt[0]["f_spread_hz"].as_f64().unwrap() > 1e-4);
+    for o in &open {
+        let spread = o["f_spread_hz"].as_f64().unwrap();
+        eprintln!(
+            "open loop, EMT, [{}, {}] s: spread {spread:.2e} Hz",
+            o["t_start"], o["t_end"]
+        );
+        assert!(
+            o["synchronised"] == Value::Bool(false) && spread > 1e-4,
+            "{spread}"
+        );
+    }
 }

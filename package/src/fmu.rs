@@ -1,6 +1,8 @@
 //! Writing `.fmu` archives: `modelDescription.xml`, one binary per platform
-//! (`binaries/<folder>/<id>.<ext>`, [`crate::platforms`]), `resources/` and
-//! `documentation/index.html`, zipped deterministically (sorted entries, fixed times and
+//! (`binaries/<folder>/<id>.<ext>`, stripped, the build machine's paths remapped:
+//! [`crate::platforms`]), `resources/`, `documentation/index.html` and
+//! `documentation/licenses/` ([`crate::licenses`]), zipped deterministically (sorted entries,
+//! fixed times and
 //! permissions) so that the same inputs give the same bytes.
 
 use crate::platforms::{self, Plan};
@@ -57,6 +59,17 @@ pub fn cdylibs(plan: &Plan, log: &mut dyn FnMut(String)) -> Result<[Vec<u8>; 2],
         })
     };
     Ok([read(&files[0])?, read(&files[1])?])
+}
+
+/// `documentation/licenses/` of the binary of `package` for the targets `triples`
+/// ([`crate::licenses`]): needs the source tree and cargo, as [`cdylibs`] does to build it.
+pub fn licenses(package: &str, triples: &[&str]) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let root = workspace_root().ok_or_else(|| {
+        format!(
+            "documentation/licenses of {package} is made from `cargo metadata` of the cascade-fmu source tree, which is not at hand"
+        )
+    })?;
+    crate::licenses::for_package(&root, package, triples)
 }
 
 /// Zips `entries` (path in the archive, bytes) deterministically.
@@ -282,15 +295,14 @@ pub fn build_for(
     let of = |k: usize| -> Vec<Binary> { built.iter().map(|(p, b)| (*p, &b[k][..])).collect() };
     let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     let mut fmus: Vec<(String, Vec<u8>)> = Vec::new();
-    for (k, id) in [DG_CONTROLLER.2, CASCADED_NETWORK.2]
-        .into_iter()
-        .enumerate()
-    {
-        let entries = if k == 0 {
+    let triples: Vec<&str> = plans.iter().map(|p| p.target.triple).collect();
+    for (k, (pkg, _, id)) in [DG_CONTROLLER, CASCADED_NETWORK].into_iter().enumerate() {
+        let mut entries = if k == 0 {
             dg_controller_entries(cfg, &of(0))?
         } else {
             cascaded_network_entries(cfg, &of(1))?
         };
+        entries.extend(licenses(pkg, &triples)?);
         let bytes = zip_bytes(entries)?;
         fmus.push((format!("resources/{id}.fmu"), bytes.clone()));
         files.push((out.join(format!("{id}.fmu")), bytes));

@@ -119,6 +119,17 @@ impl Target {
         }
     }
 
+    /// The linker flags this target's FMU binaries need: for Windows (MinGW's GNU ld), no link
+    /// time in the PE header, so that the same inputs give the same DLL bytes (§6.10 of
+    /// docs/design.md).
+    pub fn link_flags(&self) -> &'static [&'static str] {
+        if self.platform.os == "windows" && self.triple.ends_with("-gnu") {
+            &["-C", "link-arg=-Wl,--no-insert-timestamp"]
+        } else {
+            &[]
+        }
+    }
+
     /// Finds the toolchain for this target, or says what to install.
     pub fn route(&self) -> Result<Plan, String> {
         let who = format!("platform {} ({})", self.name(), self.triple);
@@ -322,6 +333,71 @@ fn cross_toolchain() -> Result<Option<PathBuf>, String> {
     Ok(Some(dir))
 }
 
+/// The `--remap-path-prefix` flags that keep the build machine's paths out of a binary: the
+/// cargo home (registry sources, git checkouts), the toolchain's sysroot (its `rust-src`) and
+/// the workspace, each to a fixed name. Absolute paths only; later flags win in rustc.
+pub fn remap_flags(cargo_home: &Path, sysroot: Option<&Path>, workspace: &Path) -> Vec<String> {
+    let mut flags = Vec::new();
+    let mut remap = |from: &Path, to: &str| {
+        if from.is_absolute() {
+            flags.push(format!("--remap-path-prefix={}={to}", from.display()));
+        }
+    };
+    remap(workspace, "/cascade-fmu");
+    if let Some(s) = sysroot {
+        remap(s, "/rustc-sysroot");
+    }
+    remap(
+        &cargo_home.join("registry").join("src"),
+        "/cargo/registry/src",
+    );
+    remap(
+        &cargo_home.join("git").join("checkouts"),
+        "/cargo/git/checkouts",
+    );
+    flags
+}
+
+/// Where cargo keeps its registry: `CARGO_HOME`, else `~/.cargo`.
+fn cargo_home() -> Option<PathBuf> {
+    std::env::var_os("CARGO_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cargo")))
+}
+
+/// The normal toolchain's sysroot (`rustc --print sysroot`), if rustc answers.
+fn sysroot() -> Option<PathBuf> {
+    let out = Command::new(rustc())
+        .args(["--print", "sysroot"])
+        .output()
+        .ok()?;
+    let s = String::from_utf8(out.stdout).ok()?;
+    out.status
+        .success()
+        .then(|| PathBuf::from(s.trim()))
+        .filter(|p| p.is_absolute())
+}
+
+/// The rustflags of an FMU binary's build for `target`: the caller's
+/// (`CARGO_ENCODED_RUSTFLAGS` or `RUSTFLAGS`), then [`Target::link_flags`], then
+/// [`remap_flags`] for the toolchain at `sysroot`, as `CARGO_ENCODED_RUSTFLAGS` encodes them.
+/// (Setting it overrides any `target.<triple>.rustflags` of a cargo configuration: the flags
+/// an FMU needs are all here.)
+fn fmu_rustflags(target: &Target, root: &Path, sysroot: Option<&Path>) -> String {
+    let mut flags: Vec<String> = match std::env::var("CARGO_ENCODED_RUSTFLAGS") {
+        Ok(e) if !e.is_empty() => e.split('\x1f').map(str::to_string).collect(),
+        _ => std::env::var("RUSTFLAGS")
+            .map(|f| f.split_whitespace().map(str::to_string).collect())
+            .unwrap_or_default(),
+    };
+    flags.extend(target.link_flags().iter().map(|f| f.to_string()));
+    let root = root.canonicalize().unwrap_or_else(|_| root.to_path_buf());
+    if let Some(home) = cargo_home() {
+        flags.extend(remap_flags(&home, sysroot, &root));
+    }
+    flags.join("\x1f")
+}
+
 /// Builds the cdylibs `packages` for `plan` in the workspace at `root` and returns the
 /// folder cargo writes them to. `log` gets one line per build, before it starts.
 pub fn build(
@@ -410,6 +486,14 @@ pub fn build(
             cmd.env(var, linker);
         }
     }
+    let toolchain_sysroot = match &plan.route {
+        Route::BuildStd { toolchain, .. } => Some(toolchain.clone()),
+        _ => sysroot(),
+    };
+    cmd.env_remove("RUSTFLAGS").env(
+        "CARGO_ENCODED_RUSTFLAGS",
+        fmu_rustflags(t, root, toolchain_sysroot.as_deref()),
+    );
     for p in packages {
         cmd.args(["-p", p]);
     }

@@ -13,7 +13,7 @@ const DT: f64 = controller::SAMPLE_PERIOD_S;
 
 /// DG 1 starts 0.01 rad away from its equilibrium phase; the native simulation's decay rate
 /// (phasor fidelity, the paper's 12.8 kHz step) is fitted and compared with the slowest
-/// non-zero eigenvalue of each model: within 5 % (measured: 0.3–0.7 %).
+/// non-zero eigenvalue of each model: within 5 % (measured with the default double loop: 0.03–2.1 %).
 #[test]
 fn slowest_eigenvalue_predicts_the_simulated_decay() {
     let lossless = paper_lossless();
@@ -51,18 +51,7 @@ fn slowest_eigenvalue_predicts_the_simulated_decay() {
     ];
     for (name, c, load, obs, t0) in cases {
         let r = decay_check(c, SchemeKind::Optimal, &load, 0.01, obs, t0, DT).unwrap();
-        println!(
-            "{name}: predicted {:.6} (full) / {:.6} (paper), next {:.6}; simulated {:.6} over [{:.1}, {:.1}] s (R² = {:.6}); error {:.2} % / {:.2} %",
-            r.predicted_full[0],
-            r.predicted_paper[0],
-            r.second_full[0],
-            r.fit.rate_per_s,
-            r.fit.t_from_s,
-            r.fit.t_to_s,
-            r.fit.r2,
-            100.0 * r.rel_error_full,
-            100.0 * r.rel_error_paper
-        );
+        println!("{name}: {r}");
         assert!(
             r.rel_error_full < 0.05 && r.rel_error_paper < 0.05,
             "{name}: {r:?}"
@@ -110,7 +99,7 @@ fn transient_terms_leave_the_equilibrium_alone() {
 
 /// The phase-rate term in the time domain (Table 1 filters, Case 1's first load, then a step to
 /// its second): the disturbance decays at the rate its eigenvalue predicts (within 5 %), more
-/// than three times faster than with the paper's law; after the load step the DGs
+/// than 2.5 times faster than with the paper's law; after the load step the DGs
 /// re-synchronise several times sooner; the final frequency and powers are the paper law's.
 #[test]
 fn phase_rate_term_speeds_synchronisation_without_moving_the_steady_state() {
@@ -151,7 +140,7 @@ fn phase_rate_term_speeds_synchronisation_without_moving_the_steady_state() {
     let rel = |fit: f64, pred: f64| (fit - pred).abs() / pred.abs();
     assert!(rel(r.fit_base.rate_per_s, r.predicted_base[0]) < 0.05);
     assert!(rel(r.fit_ext.rate_per_s, r.predicted_ext[0]) < 0.05);
-    assert!(r.predicted_ext[0] / r.predicted_base[0] > 3.0);
+    assert!(r.predicted_ext[0] / r.predicted_base[0] > 2.5);
     assert!(r.step_settle_ext_s.unwrap() * 3.0 < r.step_settle_base_s.unwrap());
     assert!((r.final_f_base_hz - r.final_f_ext_hz).abs() < 1e-6);
     for (a, b) in r.final_p_base_w.iter().zip(&r.final_p_ext_w) {

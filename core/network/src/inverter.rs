@@ -39,6 +39,7 @@
 //!
 //! The model is linear: the bridge limit `u_max_v` of the gains is not modelled.
 
+use crate::math;
 use crate::phasor::Thevenin;
 use crate::Branch;
 use controller::InnerGains;
@@ -277,7 +278,7 @@ impl Inverter {
         }
         let p = &plant.phi;
         let x = filter.r_f_ohm * dt_s / filter.l_f_h;
-        let phi1 = if x == 0.0 { 1.0 } else { -(-x).exp_m1() / x };
+        let phi1 = if x == 0.0 { 1.0 } else { -math::exp_m1(-x) / x };
         Ok(Inverter {
             filter,
             gains,
@@ -286,7 +287,7 @@ impl Inverter {
             tr_phi: p[0][0] + p[1][1],
             det_phi: p[0][0] * p[1][1] - p[0][1] * p[1][0],
             pi_gain: dt_s / filter.l_f_h * phi1,
-            pi_pole: (-x).exp(),
+            pi_pole: math::exp(-x),
         })
     }
 
@@ -448,7 +449,7 @@ impl Inverter {
 /// `e^{jx}`.
 #[inline]
 fn unit(x: f64) -> Complex64 {
-    let (s, c) = x.sin_cos();
+    let (s, c) = math::sin_cos(x);
     Complex64::new(c, s)
 }
 
@@ -459,7 +460,7 @@ fn zoh_average(x: f64) -> Complex64 {
     let sinc = if h.abs() < 1e-4 {
         1.0 - h * h / 6.0
     } else {
-        h.sin() / h
+        math::sin(h) / h
     };
     unit(-h) * sinc
 }
@@ -559,15 +560,15 @@ fn expm2(a: [[f64; 2]; 2], t: f64) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
         )
     } else if q2 > 0.0 {
         let q = q2.sqrt();
-        let s = (0.5 * q * t).sinh();
-        (2.0 * s * s, (q * t).sinh() / q)
+        let s = math::sinh(0.5 * q * t);
+        (2.0 * s * s, math::sinh(q * t) / q)
     } else {
         let q = (-q2).sqrt();
-        let s = (0.5 * q * t).sin();
-        (-2.0 * s * s, (q * t).sin() / q)
+        let s = math::sin(0.5 * q * t);
+        (-2.0 * s * s, math::sin(q * t) / q)
     };
-    let e = (m * t).exp();
-    let em1 = (m * t).exp_m1();
+    let e = math::exp(m * t);
+    let em1 = math::exp_m1(m * t);
     // e^{At} = e·(1 + ch1)·I + e·sh·(A − mI);  e^{At} − I = (em1 + e·ch1)·I + e·sh·(A − mI).
     let diag1 = em1 + e * ch1;
     let off = [

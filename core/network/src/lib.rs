@@ -24,6 +24,7 @@
 
 pub mod emt;
 pub mod inverter;
+pub mod math;
 pub mod phasor;
 pub mod string;
 

@@ -326,7 +326,7 @@ impl StringModel {
         );
         set_all(&mut o.p_w, s.p_w.iter().copied());
         set_all(&mut o.q_var, s.q_var.iter().copied());
-        o.v_pcc_rms_v = s.v_pcc.norm();
+        o.v_pcc_rms_v = crate::math::abs(s.v_pcc);
         o.v_pcc_inst_v = SQRT_2 * s.v_pcc.im;
         o.p_load_w = s.p_load_w;
         o.q_load_var = s.q_load_var;

@@ -7,6 +7,7 @@
 
 #![forbid(unsafe_code)]
 
+mod range;
 mod resources;
 pub mod table;
 mod unit;
@@ -15,6 +16,7 @@ pub use resources::{
     defaults_from_json, read_defaults, read_resource, ResourceDefaults, MAX_RESOURCE_BYTES,
 };
 
+pub use range::{Range, BELOW_ONE, SMALLEST_POSITIVE};
 pub use unit::{any_double_loop, GainsSpec};
 
 use fmi_export::model::{capabilities, log_categories, BaseType, Fmi2Model, VariableInfo};
@@ -38,6 +40,24 @@ pub fn intern(name: String) -> &'static str {
         return s;
     }
     let s: &'static str = Box::leak(name.into_boxed_str());
+    set.insert(s);
+    s
+}
+
+/// A `'static` copy of a list of value references made at run time (the `dependencies` of a
+/// table whose size depends on the configuration), stored once per distinct list, as
+/// [`intern`].
+#[inline(never)]
+pub fn intern_vrs(vrs: Vec<u32>) -> &'static [u32] {
+    static LISTS: OnceLock<Mutex<HashSet<&'static [u32]>>> = OnceLock::new();
+    let mut set = LISTS
+        .get_or_init(|| Mutex::new(HashSet::new()))
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some(s) = set.get(vrs.as_slice()) {
+        return s;
+    }
+    let s: &'static [u32] = Box::leak(vrs.into_boxed_slice());
     set.insert(s);
     s
 }
@@ -90,12 +110,21 @@ pub fn model_info<M: Fmi2Model>(base: ModelInfo) -> ModelInfo {
 }
 
 /// The `ModelInfo` every FMU of this project shares: name = modelIdentifier = `M`'s, the
-/// description, our version and generation tool, SI units, and a default experiment of the
+/// description, our version and generation tool, author, copyright and licence (the
+/// workspace's `authors` and `license`), SI units, and a default experiment of the
 /// paper's Case 1 (3 s at the 12.8 kHz control rate).
 pub fn project_model_info<M: Fmi2Model>(description: &'static str) -> ModelInfo {
     model_info::<M>(ModelInfo {
         description: Some(description),
         generation_tool: Some(concat!("cascade-fmu ", env!("CARGO_PKG_VERSION"))),
+        // From the workspace's Cargo.toml (`authors`, `license`).
+        author: Some(env!("CARGO_PKG_AUTHORS")),
+        copyright: Some(concat!(
+            "Copyright (c) ",
+            env!("CARGO_PKG_AUTHORS"),
+            "; the notices of the software the binaries contain are in documentation/licenses/"
+        )),
+        license: Some(env!("CARGO_PKG_LICENSE")),
         version: Some(env!("CARGO_PKG_VERSION")),
         default_experiment: Some(model_description::DefaultExperiment {
             start_time: Some(0.0),
@@ -124,10 +153,27 @@ fn esc(s: &str) -> String {
 }
 
 /// `documentation/index.html`: every variable of the table with its value reference, type,
-/// causality, variability, unit, start value and description.
+/// causality, variability, unit, start value, the values it accepts (its `min`/`max`) and
+/// description.
 pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str) -> String {
     let mut rows = String::new();
     for v in vars {
+        let range = match v.ty {
+            VarType::Real { min, max, .. } => {
+                let f = |x: Option<f64>| x.map(model_description::format_f64);
+                match (f(min), f(max)) {
+                    (Some(a), Some(b)) => format!("[{a}, {b}]"),
+                    (Some(a), None) => format!(">= {a}"),
+                    (None, Some(b)) => format!("<= {b}"),
+                    (None, None) => String::new(),
+                }
+            }
+            VarType::Integer { min, max, .. } => match (min, max) {
+                (Some(a), Some(b)) => format!("[{a}, {b}]"),
+                _ => String::new(),
+            },
+            _ => String::new(),
+        };
         let (ty, unit, start) = match v.ty {
             VarType::Real { unit, start, .. } => (
                 "Real",
@@ -151,7 +197,7 @@ pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str
             ),
         };
         rows.push_str(&format!(
-            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             esc(v.name),
             v.vr,
             ty,
@@ -159,6 +205,7 @@ pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str
             v.variability,
             esc(unit),
             esc(&start),
+            esc(&range),
             esc(v.description)
         ));
     }
@@ -167,7 +214,7 @@ pub fn documentation_html(md: &FmiModelDescription, vars: &[VarDef], intro: &str
          <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}table{{border-collapse:collapse}}\
          td,th{{border:1px solid #bbb;padding:.2em .5em;text-align:left}}</style></head><body>\n\
          <h1>{name}</h1>\n<p>{intro}</p>\n<p>FMI 2.0 Co-Simulation, model identifier <code>{id}</code>, GUID <code>{guid}</code>.</p>\n\
-         <table><tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
+         <table><tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>accepted</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
         name = esc(&md.model_name),
         intro = esc(intro),
         id = esc(md.model_identifier().unwrap_or("")),
