@@ -221,15 +221,19 @@ pub struct Cosim {
 }
 
 impl Cosim {
-    /// The FMUs in `dir` wired for `plant` and `sc` ([`system`]), initialised at `t = 0`.
+    /// The FMUs in `dir` wired for `plant` and `sc` ([`system`]), stepped with `algorithm`
+    /// (Gauss–Seidel: the native loop's numbers; Jacobi: every instance from the outputs at
+    /// the step's start, as OMSimulator, libcosim and `fmpy.ssp` step), initialised at `t = 0`.
     pub fn new(
         dir: &Path,
         plant: &Plant,
         sc: &Scenario,
         scheme: SchemeKind,
         fid: Fidelity,
+        algorithm: Algorithm,
     ) -> Result<Cosim, String> {
         let mut sys = system(dir, plant, sc, fid, scheme)?;
+        sys.set_algorithm(algorithm);
         sys.initialize(0.0, sc.run.t_end_s)
             .map_err(|e| e.to_string())?;
         let n = plant.n();
@@ -274,15 +278,17 @@ impl Stepper for Cosim {
     }
 }
 
-/// Runs a scenario by co-simulation of the FMUs in `dir`; `progress` gets the fraction done.
+/// Runs a scenario by co-simulation of the FMUs in `dir` with the master's `algorithm`
+/// ([`Cosim::new`]); `progress` gets the fraction done.
 pub fn run(
     dir: &Path,
     plant: &Plant,
     sc: &Scenario,
     scheme: SchemeKind,
     fid: Fidelity,
+    algorithm: Algorithm,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, String> {
-    let mut cosim = Cosim::new(dir, plant, sc, scheme, fid)?;
+    let mut cosim = Cosim::new(dir, plant, sc, scheme, fid, algorithm)?;
     sim::record(&mut cosim, plant, sc, fid, progress)
 }

@@ -360,3 +360,85 @@ fn both_engines_refuse_a_double_loop_off_its_sample_period() {
     // The phasor fidelity runs at any step.
     simulate(cfg.path(), &fmus, scenario.path(), "phasor", "fmu").unwrap();
 }
+
+/// `simulate --engine fmu --master jacobi`: every FMU from the outputs at the step's start, the
+/// algorithm of OMSimulator's `oms-ma`, libcosim and `fmpy.ssp`. Over the paper's Case 1 its
+/// one-step delay on every connection moves the transients (`results.csv` differs from the
+/// Gauss–Seidel run's) but not the state at the end of each load interval (`summary.json`:
+/// powers, frequencies, shares, load and PCC voltage to 1e-6 relative; measured 1.4e-7).
+/// `--master` without `--engine fmu` is refused.
+#[test]
+fn the_jacobi_master_moves_only_the_transients() {
+    let config = common::example("paper.toml");
+    let scenario = common::example("paper-case1.toml");
+    let run = |master: &str| {
+        let out = tempfile::tempdir().unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_cascade-fmu"))
+            .arg("simulate")
+            .arg("--config")
+            .arg(&config)
+            .arg("--scenario")
+            .arg(&scenario)
+            .args(["--engine", "fmu", "--master", master, "--fmus"])
+            .arg(common::paper_fmus())
+            .arg("--out")
+            .arg(out.path())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let read = |f: &str| std::fs::read(out.path().join(f)).unwrap();
+        let summary: serde_json::Value = serde_json::from_slice(&read("summary.json")).unwrap();
+        (read("results.csv"), summary)
+    };
+    let (gs_csv, gs) = run("gauss-seidel");
+    let (j_csv, j) = run("jacobi");
+    assert!(
+        gs_csv != j_csv,
+        "the Jacobi run equals the Gauss-Seidel run"
+    );
+    let mut worst: f64 = 0.0;
+    let values = |v: &serde_json::Value| -> Vec<f64> {
+        let mut x = Vec::new();
+        for key in ["p", "q", "f", "phi"] {
+            x.extend(
+                v[key]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|y| y.as_f64().unwrap()),
+            );
+        }
+        for key in ["p_load", "q_load", "v_pcc_rms_v"] {
+            x.push(v[key].as_f64().unwrap());
+        }
+        x
+    };
+    let (gs, j) = (gs.as_array().unwrap(), j.as_array().unwrap());
+    assert_eq!(gs.len(), 3);
+    assert_eq!(gs.len(), j.len());
+    for (a, b) in gs.iter().zip(j) {
+        for (x, y) in values(a).into_iter().zip(values(b)) {
+            worst = worst.max((x - y).abs() / x.abs());
+        }
+    }
+    eprintln!("Jacobi vs Gauss-Seidel, summary.json: worst relative difference {worst:e}");
+    assert!(worst <= 1e-6, "{worst}");
+    assert!(worst > 0.0);
+
+    let o = Command::new(env!("CARGO_BIN_EXE_cascade-fmu"))
+        .arg("simulate")
+        .arg("--config")
+        .arg(&config)
+        .arg("--scenario")
+        .arg(&scenario)
+        .args(["--master", "jacobi", "--out"])
+        .arg(tempfile::tempdir().unwrap().path())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--master needs --engine fmu"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -4,6 +4,7 @@
 use super::{load_config, Failure, FidelityArg, SchemeArg};
 use cascade_fmu::{cosim, say, simulate};
 use cascade_package::fmu;
+use importer::master::Algorithm;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -19,12 +20,24 @@ pub struct Args {
     #[arg(long)]
     out: PathBuf,
     /// native: the crates in-process; fmu: co-simulation of the packaged FMUs with our
-    /// Gauss-Seidel master (same numbers).
+    /// master (Gauss-Seidel by default: the same numbers).
     #[arg(long, value_enum, default_value = "native")]
     engine: EngineArg,
     /// With --engine fmu: use the FMUs in this folder instead of building them into OUT/fmus.
     #[arg(long)]
     fmus: Option<PathBuf>,
+    /// With --engine fmu: the master's algorithm. gauss-seidel: the controllers, then the
+    /// network with their new outputs (the native loop's numbers); jacobi: every FMU from the
+    /// outputs at the step's start, as OMSimulator, libcosim and fmpy.ssp step.
+    #[arg(long, value_enum)]
+    master: Option<MasterArg>,
+}
+
+/// `--master`.
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum MasterArg {
+    GaussSeidel,
+    Jacobi,
 }
 
 /// `--engine`.
@@ -40,6 +53,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
         .map_err(|e| Failure(format!("scenario {}: {e}", a.scenario.display())))?;
     let plant = sim::Plant::new(cfg)?;
     let (scheme, fidelity) = (a.scheme.kind(), a.fidelity.kind());
+    if a.master.is_some() && a.engine != EngineArg::Fmu {
+        return Err(Failure("--master needs --engine fmu".into()));
+    }
+    let algorithm = match a.master {
+        Some(MasterArg::Jacobi) => Algorithm::Jacobi,
+        Some(MasterArg::GaussSeidel) | None => Algorithm::GaussSeidel,
+    };
     let r = if a.engine == EngineArg::Fmu {
         let dir = match a.fmus {
             Some(d) => d,
@@ -50,7 +70,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             }
         };
         let pb = simulate::progress_bar(&format!("fmu {} {}", scheme.name(), fidelity.name()));
-        let r = cosim::run(&dir, &plant, &sc, scheme, fidelity, &mut |x| {
+        let r = cosim::run(&dir, &plant, &sc, scheme, fidelity, algorithm, &mut |x| {
             pb.set_position((1000.0 * x) as u64)
         });
         pb.finish_and_clear();
