@@ -344,18 +344,7 @@ pub fn build_all(cfg: &Config, out: &Path) -> Result<Vec<PathBuf>, String> {
         files.push((out.join(format!("{id}.fmu")), bytes));
     }
     files.push((out.join("system.json"), system_json(cfg)?.into_bytes()));
-    let ctrl_defaults = ControllerDefaults::from_config(cfg)?;
-    let ctrl_md = dg_controller::model_description(&ctrl_defaults)?;
-    let net_defaults = cascaded_network::NetworkDefaults::from_config(cfg)?;
-    let net_md = cascaded_network::model_description(&net_defaults)?;
-    let ssd = crate::ssp::system_structure(
-        cfg,
-        &ctrl_defaults,
-        &ctrl_md,
-        &net_md,
-        net_defaults.r_load_ohm,
-        net_defaults.l_load_h,
-    );
+    let ssd = crate::ssp::system_structure_of(cfg)?;
     fmus.push(("SystemStructure.ssd".into(), ssd.into_bytes()));
     files.push((out.join("microgrid.ssp"), zip_bytes(fmus)?));
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;

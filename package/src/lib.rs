@@ -1,9 +1,9 @@
 //! The packages of the system for a configuration: `DgController.fmu` and
 //! `CascadedNetwork.fmu` ([`fmu`]: FMI 2.0 archives zipped deterministically, the same inputs
 //! giving the same bytes), `system.json` (the instances and connections our master runs) and
-//! `microgrid.ssp` ([`ssp`]: SSP 1.0, for libcosim and `fmpy.ssp`). [`fmu::build_all`] writes
-//! them all; `cascade-fmu build` and `demo` call it. [`licenses`]: each FMU's
-//! `documentation/licenses/`, from `cargo metadata`.
+//! `microgrid.ssp` ([`ssp`]: SSP 1.0, for libcosim, `fmpy.ssp` and OMSimulator).
+//! [`fmu::build_all`] writes them all; `cascade-fmu build` and `demo` call it. [`licenses`]:
+//! each FMU's `documentation/licenses/`, from `cargo metadata`.
 
 #![forbid(unsafe_code)]
 

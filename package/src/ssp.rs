@@ -1,12 +1,29 @@
 //! `microgrid.ssp` (SSP 1.0): `SystemStructure.ssd` with n DgController instances, one
 //! CascadedNetwork, all connections and each instance's parameter values, plus the two FMUs in
-//! `resources/`. Loads by libcosim (with the OSP fixed-step annotation) and by `fmpy.ssp`.
+//! `resources/`. Loads by libcosim (with the OSP fixed-step annotation), by `fmpy.ssp` and by
+//! OMSimulator (with the OpenModelica annotation of the system's co-simulation master).
 //!
 //! Every input connector is the end of a connection: the inputs nothing drives (the network's
 //! `R_load`, `L_load`) are left out of the connectors and get their values from the parameter
 //! bindings (start values). `fmpy.ssp` 0.3.32 sets every input connector before each step and
 //! wires an unconnected one to whatever connection it looked at last; libcosim applies a
 //! binding to any variable of the FMU, connector or not.
+//!
+//! What OMSimulator's SSP import needs (its `src/OMSimulatorLib`, pinned by the test
+//! `package/tests/ssd_structure.rs`):
+//! - the system's type: OMSimulator makes a root system only of a known type, and it reads the
+//!   type from the system's `org.openmodelica` annotation (`Model::getSystemType`); without it
+//!   `System::NewSystem` fails with "internal error". The annotation
+//!   `oms:SimulationInformation/oms:FixedStepMaster` makes it a weakly coupled (co-simulation)
+//!   system with the fixed-step master `oms-ma` (`SystemWC::importFromSSD_SimulationInformation`),
+//!   at the FMUs' step;
+//! - a `relativeTolerance` > 0 on that master: OMSimulator passes it to every
+//!   `fmi2SetupExperiment` with `toleranceDefined` true (`ComponentFMUCS::instantiate`), and our
+//!   FMI layer refuses a tolerance that is not > 0 (neither FMU uses it);
+//! - no `String` connectors (`Connector::NewConnector` has no string type): the controller's
+//!   `table_file` parameter is not a connector (its start value applies);
+//! - the `ssd:DefaultExperiment`'s start and stop time (`Model::importFromSnapshot`), which
+//!   are the FMUs' own default experiment.
 
 use design::Config;
 use model_description::{Causality, FmiModelDescription, VariableType};
@@ -20,7 +37,8 @@ fn esc(s: &str) -> String {
 }
 
 /// `<ssd:Connectors>` of every output and parameter of an FMU and of the inputs for which
-/// `connected` is true.
+/// `connected` is true; `String` variables are left out (OMSimulator has no string connector,
+/// and none is connected).
 fn connectors(md: &FmiModelDescription, connected: impl Fn(&str) -> bool) -> String {
     let mut s = String::from("        <ssd:Connectors>\n");
     for v in &md.model_variables.variables {
@@ -34,7 +52,7 @@ fn connectors(md: &FmiModelDescription, connected: impl Fn(&str) -> bool) -> Str
             VariableType::Real(_) => "<ssc:Real/>",
             VariableType::Integer(_) => "<ssc:Integer/>",
             VariableType::Boolean(_) => "<ssc:Boolean/>",
-            VariableType::String(_) => "<ssc:String/>",
+            VariableType::String(_) => continue,
             VariableType::Enumeration(_) => "<ssc:Integer/>",
         };
         let _ = writeln!(
@@ -67,7 +85,19 @@ fn bindings(set_name: &str, params: &[(String, String)]) -> String {
     s
 }
 
-/// `SystemStructure.ssd` for a configuration, given both FMUs' model descriptions.
+/// The OpenModelica annotation's namespace, as OMSimulator writes it (`Snapshot.cpp`).
+pub const OMS_NAMESPACE: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+
+/// The relative tolerance the SSD gives OMSimulator's master, which passes it to
+/// `fmi2SetupExperiment`. Neither FMU uses a tolerance (fixed steps, a discrete controller);
+/// the value is OMSimulator's own default (its `--tolerance`), so that a run of the SSD through
+/// its API sets up the FMUs as its command line does.
+pub const OMS_RELATIVE_TOLERANCE: f64 = 1e-4;
+
+/// `SystemStructure.ssd` for a configuration, given both FMUs' model descriptions. The default
+/// experiment (start, stop, step) is the controller's `<DefaultExperiment>`: the system's step
+/// is the FMUs' step, in the OSP and the OpenModelica annotations alike.
 pub fn system_structure(
     cfg: &Config,
     ctrl_defaults: &dg_controller::ControllerDefaults,
@@ -75,7 +105,15 @@ pub fn system_structure(
     net: &FmiModelDescription,
     r_load_ohm: f64,
     l_load_h: f64,
-) -> String {
+) -> Result<String, String> {
+    let de = ctrl
+        .default_experiment
+        .ok_or("DgController's modelDescription.xml has no DefaultExperiment")?;
+    let (Some(start), Some(stop), Some(step)) = (de.start_time, de.stop_time, de.step_size) else {
+        return Err(
+            "DgController's DefaultExperiment lacks startTime, stopTime or stepSize".into(),
+        );
+    };
     let names: Vec<String> = cfg.dg.iter().map(|d| d.name.clone()).collect();
     let connections: Vec<((String, String), (String, String))> =
         cascaded_network::connections(&names, "network")
@@ -101,8 +139,11 @@ pub fn system_structure(
          <ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
          xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" \
          xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" \
-         xmlns:osp=\"http://opensimulationplatform.com/SSP/OSPAnnotations\" \
-         version=\"1.0\" name=\"microgrid\" generationTool=\"cascade-fmu\">\n",
+         xmlns:osp=\"http://opensimulationplatform.com/SSP/OSPAnnotations\" ",
+    );
+    let _ = writeln!(
+        s,
+        "xmlns:oms=\"{OMS_NAMESPACE}\" version=\"1.0\" name=\"microgrid\" generationTool=\"cascade-fmu\">"
     );
     let _ = writeln!(
         s,
@@ -154,15 +195,43 @@ pub fn system_structure(
             esc(bv)
         );
     }
-    s.push_str("    </ssd:Connections>\n  </ssd:System>\n");
-    s.push_str(
-        "  <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"3.0\">\n    <ssd:Annotations>\n      \
-         <ssc:Annotation type=\"com.opensimulationplatform\">\n        <osp:Algorithm>\n          \
-         <osp:FixedStepAlgorithm baseStepSize=\"7.8125e-5\"/>\n        </osp:Algorithm>\n      \
-         </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n\
-         </ssd:SystemStructureDescription>\n",
+    s.push_str("    </ssd:Connections>\n");
+    // OMSimulator: a weakly coupled system with its fixed-step master at the FMUs' step.
+    let _ = writeln!(
+        s,
+        "    <ssd:Annotations>\n      <ssc:Annotation type=\"org.openmodelica\">\n        \
+         <oms:Annotations>\n          <oms:SimulationInformation>\n            \
+         <oms:FixedStepMaster description=\"oms-ma\" stepSize=\"{step:?}\" relativeTolerance=\"{OMS_RELATIVE_TOLERANCE:?}\"/>\n          \
+         </oms:SimulationInformation>\n        </oms:Annotations>\n      </ssc:Annotation>\n    \
+         </ssd:Annotations>\n  </ssd:System>"
     );
-    s
+    // libcosim: the OSP fixed-step algorithm at the same step.
+    let _ = writeln!(
+        s,
+        "  <ssd:DefaultExperiment startTime=\"{start:?}\" stopTime=\"{stop:?}\">\n    <ssd:Annotations>\n      \
+         <ssc:Annotation type=\"com.opensimulationplatform\">\n        <osp:Algorithm>\n          \
+         <osp:FixedStepAlgorithm baseStepSize=\"{step:?}\"/>\n        </osp:Algorithm>\n      \
+         </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n\
+         </ssd:SystemStructureDescription>"
+    );
+    Ok(s)
+}
+
+/// `SystemStructure.ssd` for a configuration: [`system_structure`] of the model descriptions
+/// and network start values the FMUs are built with (what [`crate::fmu::build_all`] writes).
+pub fn system_structure_of(cfg: &Config) -> Result<String, String> {
+    let ctrl_defaults = dg_controller::ControllerDefaults::from_config(cfg)?;
+    let ctrl = dg_controller::model_description(&ctrl_defaults)?;
+    let net_defaults = cascaded_network::NetworkDefaults::from_config(cfg)?;
+    let net = cascaded_network::model_description(&net_defaults)?;
+    system_structure(
+        cfg,
+        &ctrl_defaults,
+        &ctrl,
+        &net,
+        net_defaults.r_load_ohm,
+        net_defaults.l_load_h,
+    )
 }
 
 #[cfg(test)]
@@ -171,11 +240,7 @@ mod tests {
 
     fn paper_ssd() -> String {
         let cfg = Config::from_toml_str(include_str!("../../examples/paper.toml")).unwrap();
-        let cd = dg_controller::ControllerDefaults::from_config(&cfg).unwrap();
-        let ctrl = dg_controller::model_description(&cd).unwrap();
-        let d = cascaded_network::NetworkDefaults::from_config(&cfg).unwrap();
-        let net = cascaded_network::model_description(&d).unwrap();
-        system_structure(&cfg, &cd, &ctrl, &net, d.r_load_ohm, d.l_load_h)
+        system_structure_of(&cfg).unwrap()
     }
 
     type Ports = Vec<(String, String)>;
