@@ -3,7 +3,8 @@
 //! FMI 2.0 `modelDescription.xml` for **Co-Simulation** FMUs: a serde data model, a writer and
 //! a reader, validation of the standard's rules before writing, a GUID derived from the
 //! interface, and a builder from a static variable table that the FMU code also reads (one
-//! source of truth).
+//! source of truth). Module [`fmi3`] gives the **FMI 3.0** description of the same table
+//! (one table, two descriptions; see [below](#fmi-30)).
 //!
 //! ## What of FMI 2.0 is covered
 //! - **Data model** ([`model`]): `<fmiModelDescription>` with all its attributes,
@@ -62,6 +63,16 @@
 //!   a [`ModelInfo`], ready-made [`builder::units`] (V, A, W, var, VA, Hz, rad, rad/s, s,
 //!   Ohm, H, F, 1), and [`build`] fills ModelVariables, ModelStructure and the GUID.
 //!
+//! ## FMI 3.0
+//! [`fmi3`]: its own data model, writer, reader and validator of FMI 3.0 (`<Float64>`,
+//! `<Int32>`, … `<UInt64>`, `<Boolean>`, `<String>` with `<Dimension>` arrays,
+//! `structuralParameter`, `<ModelStructure>` by value reference, `<ModelExchange>` and
+//! `<CoSimulation>` with FMI 3.0's flags), and [`fmi3::build`], which takes the same
+//! [`ModelInfo`] and [`VarDef`] table as [`build`]: it builds the FMI 2.0 description and maps
+//! it ([`fmi3::from_fmi2`]), adding the independent variable `time` at the reserved value
+//! reference [`fmi3::TIME_VALUE_REFERENCE`]; its `instantiationToken` is the FMI 2.0 GUID. The
+//! FMI 2.0 output does not change with it.
+//!
 //! ```
 //! use model_description::{from_xml, to_xml, validate};
 //! use model_description::builder::{build, units, ModelInfo, VarDef, VarType};
@@ -82,6 +93,7 @@
 
 pub mod builder;
 mod error;
+pub mod fmi3;
 mod guid;
 pub mod model;
 mod num;

@@ -25,10 +25,17 @@ pub fn to_xml(md: &FmiModelDescription) -> Result<String> {
 
 /// Writes without validating (for tests of the validator and of the reader).
 pub(crate) fn to_xml_unvalidated(md: &FmiModelDescription) -> Result<String> {
+    write_document(md)
+}
+
+/// The declaration and `doc` indented by two spaces, with a final newline (the FMI 2.0 and
+/// FMI 3.0 writers).
+pub(crate) fn write_document<T: Serialize>(doc: &T) -> Result<String> {
     let mut body = String::new();
     let mut ser = quick_xml::se::Serializer::new(&mut body);
     ser.indent(' ', 2);
-    md.serialize(ser).map_err(|e| Error::Write(e.to_string()))?;
+    doc.serialize(ser)
+        .map_err(|e| Error::Write(e.to_string()))?;
     if let Some(c) = body.chars().find(|&c| !is_xml_char(c)) {
         return Err(Error::Write(format!(
             "the character U+{:04X} cannot be represented in XML 1.0",
@@ -67,7 +74,7 @@ pub fn from_xml(xml: &str) -> Result<FmiModelDescription> {
 }
 
 /// 1-based line and column of a byte offset.
-fn line_col(xml: &str, pos: u64) -> (usize, usize) {
+pub(crate) fn line_col(xml: &str, pos: u64) -> (usize, usize) {
     let pos = (pos as usize).min(xml.len());
     let before = &xml.as_bytes()[..pos];
     let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
@@ -94,6 +101,11 @@ fn xml_error(xml: &str, pos: u64, message: impl Into<String>) -> Error {
 /// One pass over all events: well-formedness (quick-xml's checks plus attribute syntax, entity
 /// names, a single root, no unclosed element), the root's name and `fmiVersion`.
 fn check_well_formed(xml: &str) -> Result<()> {
+    check_well_formed_with(xml, &|v| v == FMI_VERSION)
+}
+
+/// [`check_well_formed`] with the `fmiVersion`s `accept` takes (the FMI 3.0 reader's).
+pub(crate) fn check_well_formed_with(xml: &str, accept: &dyn Fn(&str) -> bool) -> Result<()> {
     let mut reader = Reader::from_str(xml);
     let mut depth = 0usize;
     let mut roots = 0usize;
@@ -116,7 +128,7 @@ fn check_well_formed(xml: &str) -> Result<()> {
                     if roots > 1 {
                         return Err(xml_error(xml, before, "more than one root element"));
                     }
-                    check_root(xml, before, e)?;
+                    check_root(xml, before, e, accept)?;
                 }
                 if matches!(event, Event::Start(_)) {
                     depth += 1;
@@ -155,7 +167,12 @@ fn check_well_formed(xml: &str) -> Result<()> {
     Ok(())
 }
 
-fn check_root(xml: &str, pos: u64, e: &quick_xml::events::BytesStart<'_>) -> Result<()> {
+fn check_root(
+    xml: &str,
+    pos: u64,
+    e: &quick_xml::events::BytesStart<'_>,
+    accept: &dyn Fn(&str) -> bool,
+) -> Result<()> {
     let line = Some(line_col(xml, pos).0);
     let name = e.name();
     if name.0 != "fmiModelDescription" {
@@ -181,7 +198,7 @@ fn check_root(xml: &str, pos: u64, e: &quick_xml::events::BytesStart<'_>) -> Res
             line,
             message: "<fmiModelDescription> has no fmiVersion attribute".into(),
         }),
-        Some(v) if v.trim() == FMI_VERSION => Ok(()),
+        Some(v) if accept(v.trim()) => Ok(()),
         Some(v) => Err(Error::UnsupportedVersion(v)),
     }
 }
@@ -203,11 +220,52 @@ struct RootAttributes {
 /// After the whole-document deserialisation failed: find the first element that does not
 /// deserialise on its own, to name it and its line.
 fn diagnose(xml: &str) -> Option<Error> {
-    fn attempt<T: DeserializeOwned>(fragment: &str) -> Option<String> {
-        quick_xml::de::from_str::<T>(fragment)
-            .err()
-            .map(|e| e.to_string())
-    }
+    let (line, message) = diagnose_with(
+        xml,
+        &Diagnosis {
+            root: attempt::<RootAttributes>,
+            pick: |depth, parent, name| match (depth, parent, name) {
+                (1, _, "CoSimulation") => Some(attempt::<CoSimulation>),
+                (1, _, "DefaultExperiment") => Some(attempt::<DefaultExperiment>),
+                (2, Some("UnitDefinitions"), "Unit") => Some(attempt::<Unit>),
+                (2, Some("TypeDefinitions"), "SimpleType") => Some(attempt::<SimpleType>),
+                (2, Some("LogCategories"), "Category") => Some(attempt::<Category>),
+                (2, Some("ModelVariables"), "ScalarVariable") => Some(attempt::<ScalarVariable>),
+                (3, Some("Outputs" | "Derivatives" | "InitialUnknowns"), "Unknown") => {
+                    Some(attempt::<Unknown>)
+                }
+                _ => None,
+            },
+            labels: &["name", "index"],
+        },
+    )?;
+    Some(Error::Schema {
+        line: Some(line),
+        message,
+    })
+}
+
+/// The deserialisation error of one element on its own, if any.
+pub(crate) type Check = fn(&str) -> Option<String>;
+
+/// [`Check`] for the element type `T`.
+pub(crate) fn attempt<T: DeserializeOwned>(fragment: &str) -> Option<String> {
+    quick_xml::de::from_str::<T>(fragment)
+        .err()
+        .map(|e| e.to_string())
+}
+
+/// What [`diagnose_with`] checks: the root's own attributes (the whole document read as a
+/// struct of them), the checker of an element at a depth (1 = a child of the root) under a
+/// parent, and the attributes that label an element in the message.
+pub(crate) struct Diagnosis {
+    pub root: Check,
+    pub pick: fn(usize, Option<&str>, &str) -> Option<Check>,
+    pub labels: &'static [&'static str],
+}
+
+/// The line and message of the first element that fails its check.
+pub(crate) fn diagnose_with(xml: &str, d: &Diagnosis) -> Option<(usize, String)> {
     let mut reader = Reader::from_str(xml);
     let mut path: Vec<String> = Vec::new();
     loop {
@@ -225,29 +283,16 @@ fn diagnose(xml: &str) -> Option<Error> {
         };
         if path.is_empty() {
             // the root: its own attributes
-            if let Err(err) = quick_xml::de::from_str::<RootAttributes>(xml) {
-                return Some(Error::Schema {
-                    line: Some(line_col(xml, before).0),
-                    message: format!("<fmiModelDescription>: {err}"),
-                });
+            if let Some(err) = (d.root)(xml) {
+                return Some((
+                    line_col(xml, before).0,
+                    format!("<fmiModelDescription>: {err}"),
+                ));
             }
         }
         let name = e.name().0.to_string();
         let parent = path.last().map(String::as_str);
-        let checker: Option<fn(&str) -> Option<String>> = match (path.len(), parent, name.as_str())
-        {
-            (1, _, "CoSimulation") => Some(attempt::<CoSimulation>),
-            (1, _, "DefaultExperiment") => Some(attempt::<DefaultExperiment>),
-            (2, Some("UnitDefinitions"), "Unit") => Some(attempt::<Unit>),
-            (2, Some("TypeDefinitions"), "SimpleType") => Some(attempt::<SimpleType>),
-            (2, Some("LogCategories"), "Category") => Some(attempt::<Category>),
-            (2, Some("ModelVariables"), "ScalarVariable") => Some(attempt::<ScalarVariable>),
-            (3, Some("Outputs" | "Derivatives" | "InitialUnknowns"), "Unknown") => {
-                Some(attempt::<Unknown>)
-            }
-            _ => None,
-        };
-        let Some(check) = checker else {
+        let Some(check) = (d.pick)(path.len(), parent, name.as_str()) else {
             if !empty {
                 path.push(name);
             }
@@ -256,7 +301,7 @@ fn diagnose(xml: &str) -> Option<Error> {
         let label = e
             .attributes()
             .flatten()
-            .find(|a| a.key.0 == "name" || a.key.0 == "index")
+            .find(|a| d.labels.contains(&a.key.0))
             .map(|a| {
                 format!(
                     " {}=\"{}\"",
@@ -278,10 +323,10 @@ fn diagnose(xml: &str) -> Option<Error> {
                 Some(p) if path.len() > 1 => format!("<{p}><{name}{label}>"),
                 _ => format!("<{name}{label}>"),
             };
-            return Some(Error::Schema {
-                line: Some(line_col(xml, before + leading_ws(fragment)).0),
-                message: format!("{context}: {message}"),
-            });
+            return Some((
+                line_col(xml, before + leading_ws(fragment)).0,
+                format!("{context}: {message}"),
+            ));
         }
     }
 }

@@ -1,0 +1,234 @@
+//! The FMI 3.0 description of an FMI 2.0 one, and so of a variable table: one table, two
+//! descriptions.
+
+use super::error::{Error, Result};
+use super::interface::CoSimulation;
+use super::structure::{ModelStructure, Unknown};
+use super::units::{Unit, UnitDefinitions};
+use super::validate::validate;
+use super::variables::{
+    BooleanVariable, Causality, FloatVariable, IntVariable, ModelVariables, StringVariable,
+    Variable, VariableType,
+};
+use super::{ModelDescription, Variability, FMI_VERSION, TIME_NAME, TIME_VALUE_REFERENCE};
+use crate::builder::{ModelInfo, VarDef};
+use crate::model::{self as fmi2md, FmiModelDescription, ScalarVariable, UnknownList};
+
+/// The FMI 3.0 Co-Simulation description of the table `vars` with `info`, the table and
+/// information [`crate::build`] takes for FMI 2.0: [`from_fmi2`] of [`crate::build`]'s
+/// result. So a table that FMI 2.0 refuses is refused here too ([`Error::Fmi2`]), and the
+/// instantiation token is the FMI 2.0 GUID.
+pub fn build(info: &ModelInfo, vars: &[VarDef]) -> Result<ModelDescription> {
+    let md = crate::build(info, vars).map_err(Error::Fmi2)?;
+    from_fmi2(&md)
+}
+
+/// The FMI 3.0 form of an FMI 2.0 Co-Simulation description, validated:
+///
+/// | FMI 2.0 | FMI 3.0 |
+/// |---|---|
+/// | `guid` | `instantiationToken`, the same string |
+/// | `<CoSimulation>` flags | [`CoSimulation::from_fmi2`] |
+/// | `<Unit>`, `<DisplayUnit>` | the same (no display unit inverse) |
+/// | `<Real>` | `<Float64>`: quantity, unit, displayUnit, relativeQuantity, unbounded, min, max, nominal, start, reinit as they are; `derivative` from index to value reference |
+/// | `<Integer>` | `<Int32>`: quantity, min, max, start |
+/// | `<Boolean>`, `<String>` | the same element (a string's start as `<Start value=..>`) |
+/// | causality, initial, canHandleMultipleSetPerTimeInstant | the same (`initial` is absent on inputs in both; FMI 3.0 reads it as exact) |
+/// | variability | written, the effective FMI 2.0 one (FMI 3.0's default differs) |
+/// | `<Outputs>`, `<Derivatives>`, `<InitialUnknowns>` | `<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>` in the same order, `dependencies` (and their `dependenciesKind`) from 1-based indices to value references, ascending |
+/// | no independent variable | `time`: `<Float64 name="time" valueReference=`[`TIME_VALUE_REFERENCE`]` causality="independent" variability="continuous">`, first |
+/// | an independent variable | that one, as a `<Float64>` |
+/// | description, author, version, copyright, license, generationTool, generationDateAndTime, variableNamingConvention, `<LogCategories>`, `<DefaultExperiment>` | the same |
+///
+/// Fails with [`Error::Convert`] for what has no FMI 3.0 form here: `<TypeDefinitions>`,
+/// `declaredType`, `<Enumeration>` variables, a variable other than `time` at
+/// [`TIME_VALUE_REFERENCE`] or named `time` (when `time` is to be added), no
+/// `<CoSimulation>`; and with [`Error::Invalid`] if the result breaks an FMI 3.0 rule (value
+/// references that FMI 2.0 allowed to repeat across types, say). `numberOfEventIndicators`
+/// (Model Exchange only) is dropped.
+pub fn from_fmi2(md: &FmiModelDescription) -> Result<ModelDescription> {
+    let cs = md
+        .co_simulation
+        .as_ref()
+        .ok_or_else(|| Error::Convert("the FMI 2.0 description has no <CoSimulation>".into()))?;
+    if let Some(t) = md.type_definitions.types.first() {
+        return Err(Error::Convert(format!(
+            "<TypeDefinitions> (SimpleType \"{}\") are not carried over to FMI 3.0",
+            t.name
+        )));
+    }
+    let vars = md.variables();
+    let has_independent = vars
+        .iter()
+        .any(|v| v.effective_causality() == fmi2::Causality::Independent);
+    if !has_independent {
+        if let Some(v) = vars
+            .iter()
+            .find(|v| v.value_reference == TIME_VALUE_REFERENCE || v.name == TIME_NAME)
+        {
+            return Err(Error::Convert(format!(
+                "variable \"{}\" (value reference {}): the name \"{TIME_NAME}\" and value \
+                 reference {TIME_VALUE_REFERENCE} are reserved for the independent variable \
+                 that FMI 3.0 requires",
+                v.name, v.value_reference
+            )));
+        }
+    }
+    let vr_of = |index: u32| -> Result<u32> {
+        md.variable(index)
+            .map(|v| v.value_reference)
+            .ok_or_else(|| {
+                Error::Convert(format!(
+                    "index {index} names no variable of the FMI 2.0 description"
+                ))
+            })
+    };
+    let mut variables = Vec::with_capacity(vars.len() + 1);
+    if !has_independent {
+        variables.push(time());
+    }
+    for v in vars {
+        variables.push(variable(v, &vr_of)?);
+    }
+    let unknowns = |list: &UnknownList| -> Result<Vec<Unknown>> {
+        list.unknowns
+            .iter()
+            .map(|u| {
+                let (dependencies, dependencies_kind) = match &u.dependencies {
+                    None => (None, u.dependencies_kind.clone()),
+                    Some(deps) => {
+                        let mut pairs = deps
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &d)| {
+                                Ok((
+                                    vr_of(d)?,
+                                    u.dependencies_kind.as_ref().and_then(|k| k.get(i).copied()),
+                                ))
+                            })
+                            .collect::<Result<Vec<_>>>()?;
+                        pairs.sort_by_key(|p| p.0);
+                        let kinds = u
+                            .dependencies_kind
+                            .as_ref()
+                            .map(|_| pairs.iter().filter_map(|p| p.1).collect());
+                        (Some(pairs.iter().map(|p| p.0).collect()), kinds)
+                    }
+                };
+                Ok(Unknown {
+                    value_reference: vr_of(u.index)?,
+                    dependencies,
+                    dependencies_kind,
+                })
+            })
+            .collect()
+    };
+    let ms = &md.model_structure;
+    let out = ModelDescription {
+        fmi_version: FMI_VERSION.to_string(),
+        model_name: md.model_name.clone(),
+        instantiation_token: md.guid.clone(),
+        description: md.description.clone(),
+        author: md.author.clone(),
+        version: md.version.clone(),
+        copyright: md.copyright.clone(),
+        license: md.license.clone(),
+        generation_tool: md.generation_tool.clone(),
+        generation_date_and_time: md.generation_date_and_time.clone(),
+        variable_naming_convention: md.variable_naming_convention,
+        model_exchange: None,
+        co_simulation: Some(CoSimulation::from_fmi2(
+            cs.model_identifier.clone(),
+            &cs.capabilities,
+        )),
+        unit_definitions: UnitDefinitions {
+            units: md
+                .unit_definitions
+                .units
+                .iter()
+                .map(Unit::from_fmi2)
+                .collect(),
+        },
+        log_categories: md.log_categories.clone(),
+        default_experiment: md.default_experiment,
+        model_variables: ModelVariables { variables },
+        model_structure: ModelStructure {
+            outputs: unknowns(&ms.outputs)?,
+            continuous_state_derivatives: unknowns(&ms.derivatives)?,
+            initial_unknowns: unknowns(&ms.initial_unknowns)?,
+            event_indicators: Vec::new(),
+        },
+    };
+    validate(&out).map_err(Error::Invalid)?;
+    Ok(out)
+}
+
+/// The independent variable [`from_fmi2`] adds.
+fn time() -> Variable {
+    Variable {
+        description: Some("Simulation time".into()),
+        causality: Some(Causality::Independent),
+        variability: Some(Variability::Continuous),
+        ..Variable::new(
+            TIME_NAME,
+            TIME_VALUE_REFERENCE,
+            VariableType::Float64(FloatVariable::default()),
+        )
+    }
+}
+
+fn variable(v: &ScalarVariable, vr_of: &dyn Fn(u32) -> Result<u32>) -> Result<Variable> {
+    let refuse = |what: &str| {
+        Error::Convert(format!(
+            "variable \"{}\": {what} has no FMI 3.0 form here",
+            v.name
+        ))
+    };
+    if let Some(t) = v.declared_type() {
+        return Err(refuse(&format!("declaredType=\"{t}\"")));
+    }
+    let ty = match &v.ty {
+        fmi2md::VariableType::Real(r) => VariableType::Float64(FloatVariable {
+            quantity: r.quantity.clone(),
+            unit: r.unit.clone(),
+            display_unit: r.display_unit.clone(),
+            relative_quantity: r.relative_quantity,
+            unbounded: r.unbounded,
+            min: r.min,
+            max: r.max,
+            nominal: r.nominal,
+            start: r.start.into_iter().collect(),
+            derivative: r.derivative.map(vr_of).transpose()?,
+            reinit: r.reinit,
+        }),
+        fmi2md::VariableType::Integer(x) => VariableType::Int32(IntVariable {
+            quantity: x.quantity.clone(),
+            min: x.min,
+            max: x.max,
+            start: x.start.into_iter().collect(),
+        }),
+        fmi2md::VariableType::Boolean(x) => VariableType::Boolean(BooleanVariable {
+            start: x.start.into_iter().collect(),
+        }),
+        fmi2md::VariableType::String(x) => VariableType::String(StringVariable {
+            start: x.start.iter().cloned().collect(),
+        }),
+        fmi2md::VariableType::Enumeration(_) => return Err(refuse("an <Enumeration>")),
+    };
+    Ok(Variable {
+        name: v.name.clone(),
+        value_reference: v.value_reference,
+        description: v.description.clone(),
+        causality: v.causality.map(Causality::from_fmi2),
+        variability: Some(v.effective_variability()),
+        can_handle_multiple_set_per_time_instant: v.can_handle_multiple_set_per_time_instant,
+        intermediate_update: None,
+        initial: v.initial,
+        dimensions: Vec::new(),
+        ty,
+    })
+}
+
+#[cfg(test)]
+#[path = "convert_tests.rs"]
+mod tests;
