@@ -41,7 +41,7 @@ pub use table::{variables, vr, Dg};
 pub use wiring::{connections, connections_for};
 
 use model_description::builder::ModelInfo;
-use model_description::FmiModelDescription;
+use model_description::{fmi3, FmiModelDescription};
 
 /// Default internal step of the EMT integration, s.
 pub const H_MAX_DEFAULT_S: f64 = 5e-6;
@@ -54,6 +54,13 @@ pub fn model_info() -> ModelInfo {
 
 pub fn model_description(d: &NetworkDefaults) -> Result<FmiModelDescription, String> {
     fmu_common::describe::<CascadedNetworkFmu>(model_info(), &variables(d))
+}
+
+/// The FMI 3.0 model description from the same table (`fmu_common::describe_fmi3`): the
+/// variables of [`model_description`] with their value references, plus the independent
+/// variable `time`; its `instantiationToken` is [`model_description`]'s GUID.
+pub fn model_description_fmi3(d: &NetworkDefaults) -> Result<fmi3::ModelDescription, String> {
+    fmu_common::describe_fmi3::<CascadedNetworkFmu>(model_info(), &variables(d))
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! The bridge between an FMU's single variable table ([`VarDef`], from `model-description`)
 //! and the FMI layer (`fmi-export`): the same rows become the runtime's [`VariableInfo`] (what
-//! may be set when), the `modelDescription.xml` and its GUID, and the HTML documentation.
+//! may be set when), the `modelDescription.xml` and its GUID (FMI 2.0, and from the same rows
+//! the FMI 3.0 description, [`describe_fmi3`]), and the HTML documentation.
 //! [`variable_table!`] (module [`table`]) writes such a table, one row per variable, and the
 //! get/set dispatch and state serialisation that go with it. [`read_defaults`] reads the
 //! defaults `cascade-fmu build` writes into an FMU's `resources/` ([`ResourceDefaults`]).
@@ -21,7 +22,7 @@ pub use unit::{any_double_loop, GainsSpec};
 
 use fmi_export::model::{capabilities, log_categories, BaseType, Fmi2Model, VariableInfo};
 use model_description::builder::{LogCategoryDef, ModelInfo, VarDef, VarType};
-use model_description::{build, FmiModelDescription};
+use model_description::{build, fmi3, FmiModelDescription};
 use std::collections::HashSet;
 use std::sync::{Mutex, OnceLock};
 
@@ -143,6 +144,111 @@ pub fn describe<M: Fmi2Model>(
     vars: &[VarDef],
 ) -> Result<FmiModelDescription, String> {
     build(&model_info::<M>(base), vars).map_err(|e| e.to_string())
+}
+
+/// The FMI 3.0 model description of `M` from the same table as [`describe`]'s FMI 2.0 one
+/// (`model_description::fmi3::build`): the same variables, names and value references, the
+/// independent variable `time` at `fmi3::TIME_VALUE_REFERENCE`, and the FMI 2.0 GUID as its
+/// `instantiationToken`. The capability flags are those of the FMI 2.0 layer for `M`, under
+/// their FMI 3.0 names: an FMI 3.0 layer for `M` must implement what they claim.
+pub fn describe_fmi3<M: Fmi2Model>(
+    base: ModelInfo,
+    vars: &[VarDef],
+) -> Result<fmi3::ModelDescription, String> {
+    fmi3::build(&model_info::<M>(base), vars).map_err(|e| e.to_string())
+}
+
+/// Whether the FMI 3.0 description `md3` holds the table `vars` as the FMI 2.0 one `md2`
+/// does (the check of "one table, two descriptions", for the FMUs' tests): the token is the
+/// GUID; the first variable is the independent `time` at `fmi3::TIME_VALUE_REFERENCE`; then
+/// each row in table order with its name, value reference, description, causality,
+/// variability, initial, type (Real as Float64, Integer as Int32), unit, min, max and start;
+/// nothing else; and the same outputs and initial unknowns, by value reference. `Err` names
+/// the first difference.
+pub fn fmi3_matches_table(
+    vars: &[VarDef],
+    md2: &FmiModelDescription,
+    md3: &fmi3::ModelDescription,
+) -> Result<(), String> {
+    use fmi3::VariableType as T;
+    if md3.instantiation_token != md2.guid {
+        return Err(format!(
+            "instantiationToken {} is not the GUID {}",
+            md3.instantiation_token, md2.guid
+        ));
+    }
+    let (time, rest) = md3.variables().split_first().ok_or("no variables")?;
+    if time.name != fmi3::TIME_NAME
+        || time.value_reference != fmi3::TIME_VALUE_REFERENCE
+        || time.effective_causality() != fmi3::Causality::Independent
+    {
+        return Err(format!(
+            "the first variable is {time:?}, not the independent time"
+        ));
+    }
+    if rest.len() != vars.len() {
+        return Err(format!(
+            "{} variables besides time, the table has {}",
+            rest.len(),
+            vars.len()
+        ));
+    }
+    for (d, v) in vars.iter().zip(rest) {
+        let same_type = match (&d.ty, &v.ty) {
+            (
+                VarType::Real {
+                    unit,
+                    start,
+                    min,
+                    max,
+                    nominal,
+                },
+                T::Float64(x),
+            ) => {
+                x.unit.as_deref() == *unit
+                    && x.start == start.iter().copied().collect::<Vec<_>>()
+                    && (x.min, x.max, x.nominal) == (*min, *max, *nominal)
+            }
+            (VarType::Integer { start, min, max }, T::Int32(x)) => {
+                x.start == start.iter().copied().collect::<Vec<_>>()
+                    && (x.min, x.max) == (*min, *max)
+            }
+            (VarType::Boolean { start }, T::Boolean(x)) => {
+                x.start == start.iter().copied().collect::<Vec<_>>()
+            }
+            (VarType::String { start }, T::String(x)) => {
+                x.start == start.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+            }
+            _ => false,
+        };
+        let same = v.name == d.name
+            && v.value_reference == d.vr
+            && v.description.as_deref().unwrap_or("") == d.description
+            && v.effective_causality() == fmi3::Causality::from_fmi2(d.causality)
+            && v.effective_variability() == d.variability
+            && v.initial == d.initial
+            && v.dimensions.is_empty()
+            && same_type;
+        if !same {
+            return Err(format!("row {d:?} is {v:?} in FMI 3.0"));
+        }
+    }
+    let vrs2 = |list: &model_description::UnknownList| -> Vec<u32> {
+        list.unknowns
+            .iter()
+            .filter_map(|u| md2.variable(u.index).map(|v| v.value_reference))
+            .collect()
+    };
+    let vrs3 =
+        |list: &[fmi3::Unknown]| -> Vec<u32> { list.iter().map(|u| u.value_reference).collect() };
+    let ms2 = &md2.model_structure;
+    let ms3 = &md3.model_structure;
+    if vrs2(&ms2.outputs) != vrs3(&ms3.outputs)
+        || vrs2(&ms2.initial_unknowns) != vrs3(&ms3.initial_unknowns)
+    {
+        return Err("the outputs or initial unknowns differ".into());
+    }
+    Ok(())
 }
 
 fn esc(s: &str) -> String {

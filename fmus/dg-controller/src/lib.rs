@@ -44,7 +44,7 @@ pub use model::DgControllerFmu;
 pub use table::{variables, vr};
 
 use model_description::builder::ModelInfo;
-use model_description::FmiModelDescription;
+use model_description::{fmi3, FmiModelDescription};
 
 /// Everything in the model description besides the variables.
 pub fn model_info() -> ModelInfo {
@@ -56,6 +56,13 @@ pub fn model_info() -> ModelInfo {
 /// The model description for a string's defaults.
 pub fn model_description(d: &ControllerDefaults) -> Result<FmiModelDescription, String> {
     fmu_common::describe::<DgControllerFmu>(model_info(), &variables(d))
+}
+
+/// The FMI 3.0 model description from the same table (`fmu_common::describe_fmi3`): the
+/// variables of [`model_description`] with their value references, plus the independent
+/// variable `time`; its `instantiationToken` is [`model_description`]'s GUID.
+pub fn model_description_fmi3(d: &ControllerDefaults) -> Result<fmi3::ModelDescription, String> {
+    fmu_common::describe_fmi3::<DgControllerFmu>(model_info(), &variables(d))
 }
 
 #[cfg(test)]

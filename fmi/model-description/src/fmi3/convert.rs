@@ -10,7 +10,9 @@ use super::variables::{
     BooleanVariable, Causality, FloatVariable, IntVariable, ModelVariables, StringVariable,
     Variable, VariableType,
 };
-use super::{ModelDescription, Variability, FMI_VERSION, TIME_NAME, TIME_VALUE_REFERENCE};
+use super::{
+    DependencyKind, ModelDescription, Variability, FMI_VERSION, TIME_NAME, TIME_VALUE_REFERENCE,
+};
 use crate::builder::{ModelInfo, VarDef};
 use crate::model::{self as fmi2md, FmiModelDescription, ScalarVariable, UnknownList};
 
@@ -35,10 +37,19 @@ pub fn build(info: &ModelInfo, vars: &[VarDef]) -> Result<ModelDescription> {
 /// | `<Boolean>`, `<String>` | the same element (a string's start as `<Start value=..>`) |
 /// | causality, initial, canHandleMultipleSetPerTimeInstant | the same (`initial` is absent on inputs in both; FMI 3.0 reads it as exact) |
 /// | variability | written, the effective FMI 2.0 one (FMI 3.0's default differs) |
-/// | `<Outputs>`, `<Derivatives>`, `<InitialUnknowns>` | `<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>` in the same order, `dependencies` (and their `dependenciesKind`) from 1-based indices to value references, ascending |
+/// | `<Outputs>`, `<Derivatives>`, `<InitialUnknowns>` | `<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>` in the same order, `dependencies` (and their `dependenciesKind`) from 1-based indices to value references, ascending; a given `dependencies` of an output or derivative gains every parameter (kind `dependent`), see below |
 /// | no independent variable | `time`: `<Float64 name="time" valueReference=`[`TIME_VALUE_REFERENCE`]` causality="independent" variability="continuous">`, first |
 /// | an independent variable | that one, as a `<Float64>` |
 /// | description, author, version, copyright, license, generationTool, generationDateAndTime, variableNamingConvention, `<LogCategories>`, `<DefaultExperiment>` | the same |
+///
+/// **Parameters among the dependencies.** At communication points FMI 2.0's Knowns are the
+/// inputs, the continuous states and the independent variable; FMI 3.0 adds the parameters
+/// (§2.4.8). So an FMI 2.0 `dependencies` list says nothing about parameters, while the same
+/// list in FMI 3.0 would say that the output depends on none. The FMI 3.0 description lists
+/// every parameter in addition (conservatively: a parameter not listed would claim a zero
+/// partial derivative); an absent `dependencies` (all Knowns) stays absent. The Knowns of
+/// Initialization Mode shrink instead (FMI 3.0: initial exact, not approx), so an FMI 2.0
+/// initial dependency on an approx variable fails validation ([`Error::Invalid`]).
 ///
 /// Fails with [`Error::Convert`] for what has no FMI 3.0 form here: `<TypeDefinitions>`,
 /// `declaredType`, `<Enumeration>` variables, a variable other than `time` at
@@ -90,7 +101,15 @@ pub fn from_fmi2(md: &FmiModelDescription) -> Result<ModelDescription> {
     for v in vars {
         variables.push(variable(v, &vr_of)?);
     }
-    let unknowns = |list: &UnknownList| -> Result<Vec<Unknown>> {
+    // FMI 2.0's Knowns of <Outputs> and <Derivatives> are the inputs, the continuous states and
+    // the independent variable; FMI 3.0 counts the parameters among them too. The FMI 2.0
+    // description says nothing of the parameters, so its unknowns may depend on each one.
+    let parameters: Vec<u32> = vars
+        .iter()
+        .filter(|v| v.effective_causality() == fmi2::Causality::Parameter)
+        .map(|v| v.value_reference)
+        .collect();
+    let unknowns = |list: &UnknownList, add: &[u32]| -> Result<Vec<Unknown>> {
         list.unknowns
             .iter()
             .map(|u| {
@@ -107,6 +126,11 @@ pub fn from_fmi2(md: &FmiModelDescription) -> Result<ModelDescription> {
                                 ))
                             })
                             .collect::<Result<Vec<_>>>()?;
+                        for &p in add {
+                            if pairs.iter().all(|(d, _)| *d != p) {
+                                pairs.push((p, Some(DependencyKind::Dependent)));
+                            }
+                        }
                         pairs.sort_by_key(|p| p.0);
                         let kinds = u
                             .dependencies_kind
@@ -153,9 +177,9 @@ pub fn from_fmi2(md: &FmiModelDescription) -> Result<ModelDescription> {
         default_experiment: md.default_experiment,
         model_variables: ModelVariables { variables },
         model_structure: ModelStructure {
-            outputs: unknowns(&ms.outputs)?,
-            continuous_state_derivatives: unknowns(&ms.derivatives)?,
-            initial_unknowns: unknowns(&ms.initial_unknowns)?,
+            outputs: unknowns(&ms.outputs, &parameters)?,
+            continuous_state_derivatives: unknowns(&ms.derivatives, &parameters)?,
+            initial_unknowns: unknowns(&ms.initial_unknowns, &[])?,
             event_indicators: Vec::new(),
         },
     };

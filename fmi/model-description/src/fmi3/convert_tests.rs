@@ -209,8 +209,12 @@ fn dependencies_become_value_references() {
         .iter()
         .map(|u| (u.value_reference, u.dependencies.clone()))
         .collect();
-    // i depends on v and on (ascending by value reference)
-    assert_eq!(outputs, [(21, Some(vec![10, 11])), (20, Some(vec![]))]);
+    // i depends on v and on (ascending by value reference), and in FMI 3.0, where parameters
+    // are Knowns of outputs too, on every parameter (mode, k, file; not the calculated r)
+    assert_eq!(
+        outputs,
+        [(21, Some(vec![0, 1, 2, 10, 11])), (20, Some(vec![0, 1, 2]))]
+    );
     let init: Vec<(u32, Option<Vec<u32>>)> = ms
         .initial_unknowns
         .iter()
@@ -242,6 +246,7 @@ fn with_states() -> FmiModelDescription {
         sv("t", 3, C2::Independent, V2::Continuous, real(None, None)),
         sv("der(x)", 5, C2::Local, V2::Continuous, real(None, Some(1))),
         sv("u", 9, C2::Input, V2::Continuous, real(Some(0.0), None)),
+        sv("p", 8, C2::Parameter, V2::Fixed, real(Some(2.0), None)),
     ];
     md.model_variables.variables[0].initial = Some(fmi2::Initial::Exact);
     md.model_structure.outputs = vec![U2 {
@@ -271,28 +276,30 @@ fn an_fmi2_independent_variable_is_kept_and_derivatives_map_to_value_references(
     let md = from_fmi2(&with_states()).unwrap();
     assert!(md.variable_named(TIME_NAME).is_none(), "no time added");
     assert_eq!(md.independent().unwrap().name, "t");
-    assert_eq!(md.variables().len(), 4);
+    assert_eq!(md.variables().len(), 5);
     assert_eq!(
         md.variable_named("der(x)").unwrap().ty.derivative(),
         Some(7)
     );
     let ms = &md.model_structure;
     assert_eq!(ms.outputs[0].value_reference, 7);
-    assert_eq!(ms.outputs[0].dependencies, Some(vec![3]));
+    // t, and the parameter p (a Known of outputs in FMI 3.0 only), with no structure known
+    assert_eq!(ms.outputs[0].dependencies, Some(vec![3, 8]));
     assert_eq!(
         ms.outputs[0].dependencies_kind,
-        Some(vec![DependencyKind::Constant])
+        Some(vec![DependencyKind::Constant, DependencyKind::Dependent])
     );
     let d = &ms.continuous_state_derivatives[0];
     assert_eq!(d.value_reference, 5);
     // indices 1, 2, 4 (constant, dependent, fixed) are value references 7, 3, 9: sorted,
-    // with their kinds along
-    assert_eq!(d.dependencies, Some(vec![3, 7, 9]));
+    // with their kinds along, and p (8, dependent) among them
+    assert_eq!(d.dependencies, Some(vec![3, 7, 8, 9]));
     assert_eq!(
         d.dependencies_kind,
         Some(vec![
             DependencyKind::Dependent,
             DependencyKind::Constant,
+            DependencyKind::Dependent,
             DependencyKind::Fixed
         ])
     );

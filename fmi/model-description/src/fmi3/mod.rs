@@ -35,7 +35,9 @@
 //!   among those of initial unknowns); the capability flags that imply others.
 //! - **From FMI 2.0** ([`from_fmi2`], [`build`]): Real → `<Float64>`, Integer → `<Int32>`,
 //!   Boolean, String; units, display units, ranges, start values and descriptions as they
-//!   are; dependencies from 1-based indices to value references; the capability flags
+//!   are; dependencies from 1-based indices to value references (an output's given list
+//!   gains every parameter: FMI 3.0 counts parameters among the Knowns of outputs, FMI 2.0
+//!   does not, so the FMI 2.0 list says nothing about them); the capability flags
 //!   renamed (`canGetAndSetFMUstate` → `canGetAndSetFMUState`, …; FMI 2.0's
 //!   `canInterpolateInputs`, `canRunAsynchronuously` and `canNotUseMemoryManagementFunctions`
 //!   have no FMI 3.0 counterpart and are dropped, the FMI 3.0-only flags are `false`); the
