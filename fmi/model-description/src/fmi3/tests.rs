@@ -460,6 +460,7 @@ const THIRD_PARTY: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
       <Alias name="h_ft" displayUnit="ft"/>
     </Float64>
     <Float64 name="der(h)" valueReference="2" derivative="1"/>
+    <!-- between variables -->
     <Float64 name="v" valueReference="3" causality="output" initial="exact" start="0"/>
     <Float64 name="der(v)" valueReference="4" derivative="3"/>
     <Float64 name="g" valueReference="5" causality="parameter" start="-9.81"><Annotations/></Float64>
@@ -654,4 +655,45 @@ fn export_for_external_check() {
         to_xml(&from_xml(THIRD_PARTY).unwrap()).unwrap(),
     )
     .unwrap();
+}
+
+proptest::proptest! {
+    #[test]
+    fn any_start_values_round_trip(
+        x in proptest::collection::vec(proptest::num::f64::ANY, 4),
+        k in proptest::num::f32::ANY,
+        i in proptest::num::i64::ANY,
+        u in proptest::num::u64::ANY,
+    ) {
+        proptest::prop_assume!(x.iter().all(|v| !v.is_nan()) && !k.is_nan());
+        let mut md = sample();
+        for v in &mut md.model_variables.variables {
+            match (v.name.as_str(), &mut v.ty) {
+                ("m", VariableType::Float64(f)) => f.start = x.clone(),
+                ("k", VariableType::Float32(f)) => {
+                    f.start = vec![k];
+                    f.min = None;
+                    f.max = None;
+                }
+                ("i64", VariableType::Int64(n)) => n.start = vec![i],
+                ("u8", VariableType::UInt8(n)) => n.start = vec![u as u8],
+                ("big", VariableType::UInt64(n)) => n.start = vec![u],
+                _ => {}
+            }
+        }
+        let back = from_xml(&to_xml(&md).unwrap()).unwrap();
+        let bits = |md: &ModelDescription| -> Vec<u64> {
+            md.variables()
+                .iter()
+                .flat_map(|v| match &v.ty {
+                    VariableType::Float64(f) => f.start.iter().map(|x| x.to_bits()).collect(),
+                    VariableType::Float32(f) => f.start.iter().map(|x| u64::from(x.to_bits())).collect(),
+                    _ => Vec::new(),
+                })
+                .collect()
+        };
+        proptest::prop_assert_eq!(bits(&back), bits(&md));
+        proptest::prop_assert_eq!(back.model_variables.variables.len(), md.model_variables.variables.len());
+        proptest::prop_assert_eq!(to_xml(&back).unwrap(), to_xml(&md).unwrap());
+    }
 }
