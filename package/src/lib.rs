@@ -1,7 +1,7 @@
 //! The packages of the system for a configuration: `DgController.fmu` and
 //! `CascadedNetwork.fmu` ([`fmu`]: FMI 2.0 archives zipped deterministically, the same inputs
 //! giving the same bytes), `system.json` (the instances and connections our master runs) and
-//! `microgrid.ssp` ([`ssp`]: SSP 1.0, for libcosim and `fmpy.ssp`). [`fmu::build_for`] writes
+//! `microgrid.ssp` ([`ssp`]: SSP 1.0, for libcosim, `fmpy.ssp` and OMSimulator). [`fmu::build_for`] writes
 //! them all with binaries for the platforms of [`platforms`] (`cascade-fmu build --platforms`),
 //! [`fmu::build_all`] with this machine's only (`demo`, `simulate`, `bench`). [`licenses`]: each
 //! FMU's `documentation/licenses/`, from `cargo metadata`.
