@@ -61,15 +61,20 @@ pub fn cdylibs(plan: &Plan, log: &mut dyn FnMut(String)) -> Result<[Vec<u8>; 2],
     Ok([read(&files[0])?, read(&files[1])?])
 }
 
-/// `documentation/licenses/` of the binary of `package` for the targets `triples`
-/// ([`crate::licenses`]): needs the source tree and cargo, as [`cdylibs`] does to build it.
-pub fn licenses(package: &str, triples: &[&str]) -> Result<Vec<(String, Vec<u8>)>, String> {
+/// `documentation/licenses/` of the binaries of each of `packages` for the targets `triples`
+/// ([`crate::licenses`]), in that order: needs the source tree and cargo, as [`cdylibs`] does
+/// to build them.
+pub fn licenses(
+    packages: &[&str],
+    triples: &[&str],
+) -> Result<Vec<crate::licenses::Entries>, String> {
     let root = workspace_root().ok_or_else(|| {
         format!(
-            "documentation/licenses of {package} is made from `cargo metadata` of the cascade-fmu source tree, which is not at hand"
+            "documentation/licenses of {} is made from `cargo metadata` of the cascade-fmu source tree, which is not at hand",
+            packages.join(", ")
         )
     })?;
-    crate::licenses::for_package(&root, package, triples)
+    crate::licenses::for_packages(&root, packages, triples)
 }
 
 /// Zips `entries` (path in the archive, bytes) deterministically.
@@ -296,13 +301,18 @@ pub fn build_for(
     let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     let mut fmus: Vec<(String, Vec<u8>)> = Vec::new();
     let triples: Vec<&str> = plans.iter().map(|p| p.target.triple).collect();
-    for (k, (pkg, _, id)) in [DG_CONTROLLER, CASCADED_NETWORK].into_iter().enumerate() {
+    let notices = licenses(&[DG_CONTROLLER.0, CASCADED_NETWORK.0], &triples)?;
+    for (k, ((_, _, id), notices)) in [DG_CONTROLLER, CASCADED_NETWORK]
+        .into_iter()
+        .zip(notices)
+        .enumerate()
+    {
         let mut entries = if k == 0 {
             dg_controller_entries(cfg, &of(0))?
         } else {
             cascaded_network_entries(cfg, &of(1))?
         };
-        entries.extend(licenses(pkg, &triples)?);
+        entries.extend(notices);
         let bytes = zip_bytes(entries)?;
         fmus.push((format!("resources/{id}.fmu"), bytes.clone()));
         files.push((out.join(format!("{id}.fmu")), bytes));

@@ -276,14 +276,18 @@ pub fn entries(
     Ok(files.into_iter().collect())
 }
 
-/// `documentation/licenses/` of the cdylib of workspace package `package` (the workspace at
-/// `root`) built for the target triples `triples` (the union of their dependency closures;
-/// none: the host's): runs `cargo metadata` and `rustc`.
-pub fn for_package(
+/// Archive entries: path in the archive, bytes.
+pub type Entries = Vec<(String, Vec<u8>)>;
+
+/// `documentation/licenses/` of the cdylib of each workspace package in `packages` (the
+/// workspace at `root`) built for the target triples `triples` (the union of their dependency
+/// closures; none: the host's), in the order of `packages`: runs `cargo metadata` and `rustc`
+/// once for all of them.
+pub fn for_packages(
     root: &Path,
-    package: &str,
+    packages: &[&str],
     triples: &[&str],
-) -> Result<Vec<(String, Vec<u8>)>, String> {
+) -> Result<Vec<Entries>, String> {
     let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
     let run = |cmd: &mut Command, what: &str| -> Result<String, String> {
         let out = cmd
@@ -322,12 +326,11 @@ pub fn for_package(
         metadata.arg("--manifest-path").arg(root.join("Cargo.toml")),
         "cargo metadata",
     )?;
-    let linked = linked_packages(&json, package)?;
-    entries(
-        &linked,
-        &Toolchain::read(Path::new(sysroot.trim())),
-        &version,
-    )
+    let toolchain = Toolchain::read(Path::new(sysroot.trim()));
+    packages
+        .iter()
+        .map(|package| entries(&linked_packages(&json, package)?, &toolchain, &version))
+        .collect()
 }
 
 #[cfg(test)]
