@@ -45,6 +45,9 @@ def main(path):
     for r in runs:
         positive(r["fmu"]["real_time_factor"], "cosim fmu")
         positive(r["native"]["real_time_factor"], "cosim native")
+        positive(r["fmu_over_native"], "cosim fmu_over_native")
+        assert r["fmu_steps_per_step"] == 4, r
+        assert math.isfinite(r["overhead_ns_per_fmu_step"]), r
         dev = r["deviation_from_fine"]
         if r["dt_s"] > 7.8125e-05:
             assert dev["compared_times"] > 0, r

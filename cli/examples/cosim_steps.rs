@@ -13,7 +13,9 @@
 //! ```
 //!
 //! Arguments: the folder with the two FMUs, `phasor` or `emt`, the communication step in s,
-//! the number of steps.
+//! the number of steps, and optionally `native` to run the same steps of `sim::Loop` (the
+//! same code without FMI; the folder is then not read), so that the two counts give the
+//! master's and the FMI layer's share.
 
 use network::Fidelity;
 use sim::{Plant, SchemeKind};
@@ -21,8 +23,10 @@ use std::path::Path;
 use std::process::ExitCode;
 
 fn run(args: &[String]) -> Result<(), String> {
-    let [dir, fid, dt, steps] = args else {
-        return Err("usage: cosim_steps FMU_DIR phasor|emt STEP_S STEPS".into());
+    let (dir, fid, dt, steps, native) = match args {
+        [d, f, t, n] => (d, f, t, n, false),
+        [d, f, t, n, e] if e == "native" => (d, f, t, n, true),
+        _ => return Err("usage: cosim_steps FMU_DIR phasor|emt STEP_S STEPS [native]".into()),
     };
     let fid = match fid.as_str() {
         "phasor" => Fidelity::Phasor,
@@ -41,6 +45,16 @@ fn run(args: &[String]) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     let plant = Plant::new(cfg)?;
     let sc = cascade_fmu::bench::case1(dt, (steps.max(1)) as f64 * dt)?;
+    if native {
+        let flat = plant.table.flat::<f64>();
+        let mut lp = sim::Loop::new(&plant, &sc, &flat, SchemeKind::Optimal, fid)?;
+        let t0 = std::time::Instant::now();
+        for _ in 0..steps {
+            lp.advance()?;
+        }
+        report(t0, steps, dt, fid, "native");
+        return Ok(());
+    }
     let mut sys =
         cascade_fmu::cosim::system(Path::new(dir), &plant, &sc, fid, SchemeKind::Optimal)?;
     sys.initialize(0.0, sc.run.t_end_s)
@@ -49,14 +63,18 @@ fn run(args: &[String]) -> Result<(), String> {
     for _ in 0..steps {
         sys.step(dt).map_err(|e| e.to_string())?;
     }
+    report(t0, steps, dt, fid, "fmu");
+    Ok(())
+}
+
+fn report(t0: std::time::Instant, steps: u64, dt: f64, fid: Fidelity, engine: &str) {
     if steps > 0 {
         let us = t0.elapsed().as_secs_f64() * 1e6 / steps as f64;
         println!(
-            "{us:.3} us per step ({steps} steps of {dt} s, {})",
+            "{us:.3} us per step ({steps} steps of {dt} s, {}, {engine})",
             fid.name()
         );
     }
-    Ok(())
 }
 
 fn main() -> ExitCode {

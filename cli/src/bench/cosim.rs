@@ -155,6 +155,8 @@ pub(super) fn section(cfg: &design::Config, opts: &Options) -> Result<Value, Str
         let fmu_s = cosim_seconds(&opts.fmus, &plant, &sc, fid, reps)?;
         let (native_s, _) = native_seconds(&plant, &sc, fid, reps)?;
         let steps = (t_end / dt).round();
+        // The FMUs one communication step calls: one DgController per DG and the network.
+        let fmus = plant.n() + 1;
         let deviation = if dt > fine.run.dt_s {
             if !references.iter().any(|(f, _)| *f == fid) {
                 references.push((fid, native_samples(&plant, &fine, fid)?));
@@ -177,11 +179,13 @@ pub(super) fn section(cfg: &design::Config, opts: &Options) -> Result<Value, Str
             "fmu": {"wall_s": fmu_s, "real_time_factor": t_end / fmu_s, "us_per_step": fmu_s * 1e6 / steps},
             "native": {"wall_s": native_s, "real_time_factor": t_end / native_s, "us_per_step": native_s * 1e6 / steps},
             "fmu_over_native": fmu_s / native_s,
+            "fmu_steps_per_step": fmus,
+            "overhead_ns_per_fmu_step": (fmu_s - native_s) * 1e9 / (steps * fmus as f64),
             "deviation_from_fine": deviation,
         }));
     }
     Ok(json!({
         "runs": runs,
-        "notes": "Case 1 (examples/paper-case1.toml), optimal scheme. fmu: 3 × DgController.fmu + CascadedNetwork.fmu stepped by importer::master::System (Gauss-Seidel), instantiation and initialisation not timed; native: sim::Loop (the same code without FMI). Real-time factor = simulated time / wall-clock time; deviation_from_fine: the native run at this step against the native run at 1/12800 s, at every time both reach (not timed)",
+        "notes": "Case 1 (examples/paper-case1.toml), optimal scheme. fmu: 3 × DgController.fmu + CascadedNetwork.fmu stepped by importer::master::System (Gauss-Seidel), instantiation and initialisation not timed; native: sim::Loop (the same code without FMI). Real-time factor = simulated time / wall-clock time; overhead_ns_per_fmu_step: (fmu - native wall time) / (steps x FMUs), what the master and the FMI layer add to each FMU's step (issue 19's target: <= 25 ns, i.e. fmu_over_native <= 1.25); deviation_from_fine: the native run at this step against the native run at 1/12800 s, at every time both reach (not timed)",
     }))
 }

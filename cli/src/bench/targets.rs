@@ -53,6 +53,17 @@ pub(super) fn targets(v: &Value) -> Vec<Value> {
                 x,
                 x.map(|x| x >= goal),
             ));
+            let ratio = r["fmu_over_native"].as_f64();
+            t.push(target(
+                &format!(
+                    "Case 1 co-simulation / native, {fid}, step {} s (overhead per FMU step: {:.0} ns)",
+                    r["dt_s"],
+                    r["overhead_ns_per_fmu_step"].as_f64().unwrap_or(f64::NAN)
+                ),
+                "<= 1.25",
+                ratio,
+                ratio.map(|x| x <= 1.25),
+            ));
         }
     }
     if let Some(runs) = v.pointer("/stability/runs").and_then(Value::as_array) {

@@ -602,14 +602,27 @@ impl Ode {
         omega_rad_s: &[f64],
         load: &Load,
     ) -> Result<Vec<f64>, OdeError> {
+        let mut u = Vec::with_capacity(2 * self.n() + 2);
+        self.pack_inputs_into(v_ref_v, omega_rad_s, load, &mut u)?;
+        Ok(u)
+    }
+
+    /// [`pack_inputs`](Self::pack_inputs) into `u` (its allocation reused).
+    pub fn pack_inputs_into(
+        &self,
+        v_ref_v: &[f64],
+        omega_rad_s: &[f64],
+        load: &Load,
+        u: &mut Vec<f64>,
+    ) -> Result<(), OdeError> {
         let n = self.n();
         expect_len("v_ref", v_ref_v.len(), n)?;
         expect_len("omega", omega_rad_s.len(), n)?;
-        let mut u = Vec::with_capacity(2 * n + 2);
+        u.clear();
         u.extend_from_slice(v_ref_v);
         u.extend_from_slice(omega_rad_s);
         u.extend([load.r_ohm, load.l_h]);
-        Ok(u)
+        Ok(())
     }
 
     /// The ideal switch of an open load, the jump the CS network makes (`docs/design.md`

@@ -119,7 +119,46 @@ fn set_all(dst: &mut Vec<f64>, src: impl ExactSizeIterator<Item = f64>) {
 impl NetOutputs {
     /// The first output that is not a finite number, as `"name = value"` (the FMU's names,
     /// DGs 1-based).
+    ///
+    /// Every network step asks this, so the common answer (all finite) is one branch-free
+    /// pass ([`NetOutputs::all_finite`]); the names are looked for only when one is not.
+    #[inline]
     pub fn first_non_finite(&self) -> Option<String> {
+        if self.all_finite() {
+            None
+        } else {
+            self.name_non_finite()
+        }
+    }
+
+    /// Whether every output is a finite number. `x · 0` is ±0 for every finite `x` and NaN
+    /// for ±∞ and NaN, so the sum over all outputs is 0 exactly when all are finite: one
+    /// multiplication and one addition per value, no branch per value.
+    #[inline]
+    pub fn all_finite(&self) -> bool {
+        let o = self;
+        let mut z = 0.0;
+        for x in [
+            o.i_rms_a,
+            o.i_inst_a,
+            o.v_pcc_rms_v,
+            o.v_pcc_inst_v,
+            o.p_load_w,
+            o.q_load_var,
+        ] {
+            z += x * 0.0;
+        }
+        for v in [&o.p_w, &o.q_var, &o.v_out_inst_v, &o.i_f_inst_a] {
+            for &x in v.iter() {
+                z += x * 0.0;
+            }
+        }
+        z == 0.0
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn name_non_finite(&self) -> Option<String> {
         let o = self;
         let scalars = [
             ("I", o.i_rms_a),
@@ -474,5 +513,56 @@ impl StringModel {
             }
         }
         Ok(&self.out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::NetOutputs;
+
+    fn finite_outputs(n: usize) -> NetOutputs {
+        let v = |k: f64| (0..n).map(|i| k * (i as f64 + 1.0) - 1e300).collect();
+        NetOutputs {
+            i_rms_a: 1.0,
+            i_inst_a: -1e308,
+            p_w: v(1e3),
+            q_var: v(-2.0),
+            v_out_inst_v: v(0.0),
+            i_f_inst_a: v(f64::MIN_POSITIVE),
+            v_pcc_rms_v: 5e-324,
+            v_pcc_inst_v: -0.0,
+            p_load_w: f64::MAX,
+            q_load_var: f64::MIN,
+        }
+    }
+
+    /// The branch-free test finds every non-finite value in every field and names it as the
+    /// field-by-field search does; extremes that are finite pass.
+    #[test]
+    fn every_non_finite_output_is_found_and_named() {
+        assert_eq!(finite_outputs(3).first_non_finite(), None);
+        assert!(NetOutputs::default().all_finite());
+        type Field = (&'static str, fn(&mut NetOutputs, f64));
+        let fields: [Field; 10] = [
+            ("I = ", |o, x| o.i_rms_a = x),
+            ("i = ", |o, x| o.i_inst_a = x),
+            ("V_pcc = ", |o, x| o.v_pcc_rms_v = x),
+            ("v_pcc = ", |o, x| o.v_pcc_inst_v = x),
+            ("P_load = ", |o, x| o.p_load_w = x),
+            ("Q_load = ", |o, x| o.q_load_var = x),
+            ("P_3 = ", |o, x| o.p_w[2] = x),
+            ("Q_1 = ", |o, x| o.q_var[0] = x),
+            ("v_2 = ", |o, x| o.v_out_inst_v[1] = x),
+            ("i_f_3 = ", |o, x| o.i_f_inst_a[2] = x),
+        ];
+        for (name, set) in fields {
+            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                let mut o = finite_outputs(3);
+                set(&mut o, bad);
+                assert!(!o.all_finite(), "{name}{bad}");
+                let found = o.first_non_finite().expect("found");
+                assert!(found.starts_with(name), "{found} for {name}{bad}");
+            }
+        }
     }
 }

@@ -214,9 +214,36 @@ pub(crate) struct Me {
     pub ws: Option<Workspace>,
     /// The outputs are to be evaluated again (a state, the time or an input changed).
     pub dirty: bool,
+    /// The ODE's inputs `u`, packed from the FMU's inputs at each use into this buffer (an
+    /// integrator evaluates the derivatives thousands of times: no allocation per call).
+    pub u: Vec<f64>,
+    /// `dx/dt` at `x` and the inputs as set, valid while `dx_fresh` (so that derivatives
+    /// read one by one with `fmi2GetReal` cost one evaluation, not one each).
+    pub dx: Vec<f64>,
+    pub dx_fresh: bool,
 }
 
 impl Me {
+    fn with(ode: Option<Ode>, x: Vec<f64>, ws: Option<Workspace>) -> Me {
+        let n = x.len();
+        Me {
+            ode,
+            x,
+            ws,
+            dirty: true,
+            u: Vec::new(),
+            dx: vec![0.0; n],
+            dx_fresh: false,
+        }
+    }
+
+    /// A state, an input or a parameter changed: outputs and derivatives are stale.
+    #[inline]
+    pub(crate) fn touch(&mut self) {
+        self.dirty = true;
+        self.dx_fresh = false;
+    }
+
     /// The Model Exchange part at the end of initialisation: the ODE of the circuit as set, which
     /// must have the states the description declares (`declared`), started where the CS
     /// network starts (its initial state, `StringModel::initialize`).
@@ -226,12 +253,7 @@ impl Me {
         declared: usize,
     ) -> Result<Me, String> {
         if model.emt().is_none() {
-            return Ok(Me {
-                ode: None,
-                x: vec![0.0; declared],
-                ws: None,
-                dirty: true,
-            });
+            return Ok(Me::with(None, vec![0.0; declared], None));
         }
         let ode = Ode::new(model.circuit().clone(), m.omega_nom).map_err(|e| e.to_string())?;
         if ode.n_states() != declared {
@@ -244,13 +266,7 @@ impl Me {
         }
         let x = ode.state_of(model).map_err(|e| e.to_string())?;
         let ws = Some(ode.workspace());
-        let me = Me {
-            ode: Some(ode),
-            x,
-            ws,
-            dirty: true,
-        };
-        Ok(me)
+        Ok(Me::with(Some(ode), x, ws))
     }
 }
 

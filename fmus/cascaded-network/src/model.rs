@@ -179,13 +179,21 @@ impl CascadedNetworkFmu {
         }
     }
 
-    /// Model Exchange: the ODE's inputs `u` as set.
-    fn me_inputs(&self) -> Result<Vec<f64>, String> {
-        match self.me.as_ref().and_then(|m| m.ode.as_ref()) {
+    /// Model Exchange: the ODE's inputs `u` as set, packed into `me.u` (empty in phasor
+    /// fidelity).
+    fn pack_me_inputs(&mut self) -> Result<(), String> {
+        let load = self.load();
+        let Some(me) = self.me.as_mut() else {
+            return Ok(());
+        };
+        match &me.ode {
             Some(ode) => ode
-                .pack_inputs(&self.v_inst, &self.omega, &self.load())
+                .pack_inputs_into(&self.v_inst, &self.omega, &load, &mut me.u)
                 .map_err(|e| e.to_string()),
-            None => Ok(Vec::new()),
+            None => {
+                me.u.clear();
+                Ok(())
+            }
         }
     }
 
@@ -195,7 +203,7 @@ impl CascadedNetworkFmu {
         if !self.me.as_ref().is_some_and(|m| m.dirty) {
             return Ok(());
         }
-        let u = self.me_inputs()?;
+        self.pack_me_inputs()?;
         let inputs = net_inputs(
             &self.v_rms,
             &self.theta,
@@ -208,7 +216,7 @@ impl CascadedNetworkFmu {
         };
         match &me.ode {
             Some(ode) => ode
-                .net_outputs(&me.x, &u, &mut self.out)
+                .net_outputs(&me.x, &me.u, &mut self.out)
                 .map_err(me::describe)?,
             None => {
                 let o = model.initialize(&inputs).map_err(|e| e.to_string())?;
@@ -221,16 +229,21 @@ impl CascadedNetworkFmu {
 
     /// Model Exchange: `dx/dt` at the states and inputs as set (zero in phasor fidelity, where
     /// the states stand still).
-    fn me_derivatives(&self, dx: &mut [f64]) -> Result<(), String> {
-        let u = self.me_inputs()?;
-        let me = self.me.as_ref().ok_or("the network was not initialised")?;
-        match &me.ode {
-            Some(ode) => ode.derivatives(&me.x, &u, dx).map_err(me::describe),
-            None => {
-                dx.fill(0.0);
-                Ok(())
+    /// Evaluated once per change of states or inputs (`Me::touch`), then taken from `me.dx`.
+    fn me_derivatives(&mut self) -> Result<&[f64], String> {
+        if !self.me.as_ref().is_some_and(|m| m.dx_fresh) {
+            self.pack_me_inputs()?;
+            let me = self.me.as_mut().ok_or("the network was not initialised")?;
+            match &me.ode {
+                Some(ode) => ode
+                    .derivatives(&me.x, &me.u, &mut me.dx)
+                    .map_err(me::describe)?,
+                None => me.dx.fill(0.0),
             }
+            me.dx_fresh = true;
         }
+        let me = self.me.as_ref().ok_or("the network was not initialised")?;
+        Ok(&me.dx)
     }
 
     /// Model Exchange: a state's or derivative's value, or `None` for a table variable (whose
@@ -242,8 +255,7 @@ impl CascadedNetworkFmu {
             return Ok(Some(me.x[(vr - me::STATE_VR) as usize]));
         }
         if (me::DERIVATIVE_VR..me::DERIVATIVE_VR + n).contains(&vr) {
-            let mut dx = vec![0.0; self.me_states];
-            self.me_derivatives(&mut dx)?;
+            let dx = self.me_derivatives()?;
             return Ok(Some(dx[(vr - me::DERIVATIVE_VR) as usize]));
         }
         self.refresh_me_outputs()?;
@@ -369,7 +381,7 @@ impl Fmi2Model for CascadedNetworkFmu {
             .unwrap_or_else(|| Err(format!("Real variable {vr} cannot be set")));
         self.stale |= r.is_ok();
         if let Some(me) = &mut self.me {
-            me.dirty = true;
+            me.touch();
         }
         r
     }
@@ -385,7 +397,7 @@ impl Fmi2Model for CascadedNetworkFmu {
             .unwrap_or_else(|| Err(format!("Integer variable {vr} cannot be set")));
         self.stale |= r.is_ok();
         if let Some(me) = &mut self.me {
-            me.dirty = true;
+            me.touch();
         }
         r
     }
@@ -399,21 +411,13 @@ impl Fmi2Model for CascadedNetworkFmu {
         };
         let inputs = net_inputs(&self.v_rms, &self.theta, &self.omega, &self.v_inst, load);
         // `clone_from` reuses the output vectors: a step allocates nothing. A solution that
-        // is not finite is not taken over: the outputs keep their values before the step.
+        // is not finite is an error of `StringModel::step` itself (its `check_finite`), so
+        // it is never taken over: the outputs keep their values before the step.
         let out = &mut self.out;
-        let r = m.step(h, &inputs).map(|o| match o.first_non_finite() {
-            Some(bad) => Some(bad),
-            None => {
-                out.clone_from(o);
-                None
-            }
-        });
+        let r = m.step(h, &inputs).map(|o| out.clone_from(o));
         let nominal = m.used_nominal_omega();
         match r {
-            Ok(Some(bad)) => StepOutcome::Error(format!(
-                "the network's solution is not finite ({bad}): an input or parameter is outside any physical range; the outputs keep their values before the step"
-            )),
-            Ok(None) => {
+            Ok(()) => {
                 if nominal && !self.warned_omega {
                     self.warned_omega = true;
                     return StepOutcome::Warning(format!(
@@ -462,7 +466,7 @@ impl Fmi2Model for CascadedNetworkFmu {
     fn set_continuous_states(&mut self, x: &[f64], _log: &Logger) -> Result<(), String> {
         let me = self.me.as_mut().ok_or("the network was not initialised")?;
         me.x.copy_from_slice(x);
-        me.dirty = true;
+        me.touch();
         Ok(())
     }
 
@@ -473,7 +477,8 @@ impl Fmi2Model for CascadedNetworkFmu {
     }
 
     fn get_derivatives(&mut self, dx: &mut [f64], _log: &Logger) -> Result<(), String> {
-        self.me_derivatives(dx)
+        dx.copy_from_slice(self.me_derivatives()?);
+        Ok(())
     }
 
     /// An open load while current flows: the ideal switch interrupts it (the jump the CS
@@ -488,7 +493,7 @@ impl Fmi2Model for CascadedNetworkFmu {
                     ode.interrupt(&mut me.x);
                     if me.x != before {
                         update.values_changed = true;
-                        me.dirty = true;
+                        me.touch();
                     }
                 }
             }
@@ -508,7 +513,7 @@ impl Fmi2Model for CascadedNetworkFmu {
         if self.feedthrough_directional(unknowns, knowns, seed, out)? {
             return Ok(());
         }
-        let u = self.me_inputs()?;
+        self.pack_me_inputs()?;
         let me = self.me.as_mut().ok_or(
             "directional derivatives are provided on a Model Exchange instance after initialisation",
         )?;
@@ -524,7 +529,7 @@ impl Fmi2Model for CascadedNetworkFmu {
             }
         }
         let ws = me.ws.get_or_insert_with(|| ode.workspace());
-        ode.directional(ws, &me.x, &u, &ks, &ss, &unk, out)
+        ode.directional(ws, &me.x, &me.u, &ks, &ss, &unk, out)
             .map_err(me::describe)
     }
 

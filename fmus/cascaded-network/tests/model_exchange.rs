@@ -269,3 +269,63 @@ fn state_round_trips_and_phasor_outputs_are_algebraic() {
         .unwrap();
     assert_eq!(z, [0.0, 0.0]);
 }
+
+/// The derivatives are evaluated once per change and then reused (`Me::touch`): after every
+/// kind of change (states, a DG's input, the load) they equal those of a fresh instance
+/// restored from the same FMU state, which has evaluated nothing yet; read one by one with
+/// `get_real` they equal `get_derivatives`.
+#[test]
+fn cached_derivatives_follow_every_change() {
+    let log = Logger::silent("t");
+    let (dir, _) = resources("cache");
+    let mut me = instance(&dir, Kind::ModelExchange);
+    me.setup_experiment(0.0, None, None, &log).unwrap();
+    me.enter_initialization_mode(&log).unwrap();
+    set_inputs(&mut me, sources(0.002), 12.0, &log);
+    me.exit_initialization_mode(&log).unwrap();
+    let nx = me.continuous_states();
+    let derivatives = |m: &mut CascadedNetworkFmu| {
+        let mut dx = vec![0.0; nx];
+        m.get_derivatives(&mut dx, &log).unwrap();
+        dx
+    };
+    let fresh = |m: &CascadedNetworkFmu| {
+        let mut bytes = Vec::new();
+        m.serialize_state(&mut bytes);
+        let mut other = instance(&dir, Kind::ModelExchange);
+        other.deserialize_state(&bytes).unwrap();
+        derivatives(&mut other)
+    };
+    let mut before = derivatives(&mut me);
+    assert_eq!(before, fresh(&me));
+    let x: Vec<f64> = (0..nx).map(|j| 0.5 * j as f64 - 1.0).collect();
+    type Change = Box<dyn Fn(&mut CascadedNetworkFmu)>;
+    let changes: [(&str, Change); 3] = [
+        (
+            "states",
+            Box::new(move |m| m.set_continuous_states(&x, &Logger::silent("t")).unwrap()),
+        ),
+        (
+            "v_ref_2",
+            Box::new(|m| {
+                m.set_real(vr::dg(2, vr::V_REF_INST), -30.0, &Logger::silent("t"))
+                    .unwrap()
+            }),
+        ),
+        (
+            "R_load",
+            Box::new(|m| m.set_real(vr::R_LOAD, 7.5, &Logger::silent("t")).unwrap()),
+        ),
+    ];
+    for (what, change) in &changes {
+        change(&mut me);
+        let after = derivatives(&mut me);
+        assert_ne!(after, before, "{what}: the change moves the derivatives");
+        assert_eq!(after, fresh(&me), "{what}");
+        for (j, d) in after.iter().enumerate() {
+            let one = me.get_real(DERIVATIVE_VR + j as u32, &log).unwrap();
+            assert_eq!(one.to_bits(), d.to_bits(), "{what}: der(x_{j})");
+        }
+        before = after;
+    }
+}

@@ -84,8 +84,31 @@ const WARN_FLAGS: u32 = Flags::ABOVE_TABLE
     | Flags::FREQ_HIGH
     | Flags::FREQ_LOW;
 
-/// The first output of a step (by its variable name) that is not finite.
+/// The first output of a step (by its variable name) that is not finite. Every step asks,
+/// so the common answer is one branch-free sum (`x · 0` is ±0 for a finite `x`, NaN for ±∞
+/// and NaN); the names are looked for only when the sum is not 0.
+#[inline]
 fn first_non_finite(o: &Output<f64>, c: &Command<f64>) -> Option<String> {
+    let values = step_values(o, c);
+    if values.iter().fold(0.0, |z, (_, x)| z + x * 0.0) == 0.0 {
+        None
+    } else {
+        name_non_finite(&values)
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn name_non_finite(values: &[(&str, f64)]) -> Option<String> {
+    values
+        .iter()
+        .find(|(_, x)| !x.is_finite())
+        .map(|(name, x)| format!("{name} = {x}"))
+}
+
+/// A step's outputs and command by their variable names.
+#[inline]
+fn step_values(o: &Output<f64>, c: &Command<f64>) -> [(&'static str, f64); 11] {
     [
         ("f", o.f_hz),
         ("omega", o.omega_rad_s),
@@ -99,9 +122,6 @@ fn first_non_finite(o: &Output<f64>, c: &Command<f64>) -> Option<String> {
         ("theta_cmd", c.theta_rad),
         ("v_cmd", c.v_v),
     ]
-    .into_iter()
-    .find(|(_, x)| !x.is_finite())
-    .map(|(name, x)| format!("{name} = {x}"))
 }
 
 fn flag_names(bits: u32) -> String {
@@ -391,5 +411,47 @@ impl Fmi2Model for DgControllerFmu {
 
     fn deserialize_state(&mut self, bytes: &[u8]) -> Result<(), String> {
         crate::state::read(self, bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{first_non_finite, step_values};
+    use controller::{Command, Output};
+
+    /// The branch-free test finds a non-finite value in each of the step's outputs and names
+    /// it; finite extremes pass.
+    #[test]
+    fn every_non_finite_step_value_is_found_and_named() {
+        let o = Output {
+            f_hz: f64::MAX,
+            theta_rad: -f64::MAX,
+            phi: 5e-324,
+            ..Output::default()
+        };
+        let c = Command::default();
+        assert_eq!(first_non_finite(&o, &c), None);
+        let names: Vec<&str> = step_values(&o, &c).iter().map(|(n, _)| *n).collect();
+        for name in names {
+            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                let (mut o, mut c) = (o, c);
+                match name {
+                    "f" => o.f_hz = bad,
+                    "omega" => o.omega_rad_s = bad,
+                    "theta" => o.theta_rad = bad,
+                    "V_ref" => o.v_ref_rms_v = bad,
+                    "v_ref" => o.v_ref_v = bad,
+                    "phi" => o.phi = bad,
+                    "P_f" => o.p_f_w = bad,
+                    "Q_f" => o.q_f_w = bad,
+                    "V_cmd" => c.v_rms_v = bad,
+                    "theta_cmd" => c.theta_rad = bad,
+                    "v_cmd" => c.v_v = bad,
+                    other => panic!("a step value the test does not know: {other}"),
+                }
+                let found = first_non_finite(&o, &c).expect("found");
+                assert_eq!(found, format!("{name} = {bad}"));
+            }
+        }
     }
 }
