@@ -24,6 +24,21 @@ pub fn time_tolerance(t: f64, h: f64) -> f64 {
     TIME_RELATIVE_TOLERANCE * t.abs().max(h.abs())
 }
 
+/// `x.is_finite()` as one comparison (`is_finite` compiles to integer tests of the bits).
+#[inline(always)]
+fn is_finite(x: f64) -> bool {
+    x.abs() < f64::INFINITY
+}
+
+/// [`time_tolerance`] for an `h > 0` that is a number (the step's checks have made sure):
+/// `max` then needs no NaN handling, and a plain select gives the same value for every `t`
+/// (a NaN `t` gives `h`, as `f64::max` does).
+#[inline(always)]
+fn finite_time_tolerance(t: f64, h: f64) -> f64 {
+    let a = t.abs();
+    TIME_RELATIVE_TOLERANCE * if a > h { a } else { h }
+}
+
 impl Api {
     /// The interface's name of a base type (FMI 3.0: `Float64`, `Int32`, `Boolean`, `String`).
     pub(crate) const fn type_name(self, ty: BaseType) -> &'static str {
@@ -649,16 +664,18 @@ impl<M: Fmi2Model> Instance<M> {
     // ----- stepping ----------------------------------------------------------------------------
 
     pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Result<Status, String> {
-        if !(h.is_finite() && h > 0.0) {
+        // Two comparisons each (a NaN fails both): `is_finite` and `> 0` compile to integer
+        // tests of the bits, a dozen instructions more per call.
+        if !(h > 0.0 && h < f64::INFINITY) {
             return Err(format!(
                 "communicationStepSize must be finite and > 0, got {h}"
             ));
         }
-        if !t.is_finite() {
+        if !is_finite(t) {
             return Err(format!("currentCommunicationPoint must be finite, got {t}"));
         }
         let now = self.layer.time;
-        let tol = time_tolerance(now, h);
+        let tol = finite_time_tolerance(now, h);
         if (t - now).abs() > tol {
             return Err(format!(
                 "currentCommunicationPoint = {t:?} does not match the FMU's time {now:?} (difference {:e}, tolerance {tol:e}); the step from {now:?} has not been taken or was already taken",
@@ -666,11 +683,12 @@ impl<M: Fmi2Model> Instance<M> {
             ));
         }
         let end = t + h;
-        if !end.is_finite() {
+        // `t` finite and `h` finite and positive: `end` is finite or +inf.
+        if end == f64::INFINITY {
             return Err(format!("the step would end at {end}"));
         }
         if let Some(stop) = self.layer.stop_time {
-            if end > stop + time_tolerance(stop, h) {
+            if end > stop + finite_time_tolerance(stop, h) {
                 return Err(format!(
                     "the step [{t:?}, {end:?}] ends after stopTime = {stop:?}"
                 ));

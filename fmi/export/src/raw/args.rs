@@ -3,6 +3,64 @@
 
 use std::mem::size_of;
 
+/// Why an array argument was refused: small and `Copy`, so that the checks on every call build
+/// no message; [`describe`](ArgError::describe) words it, out of line, when one is refused
+/// (`?` converts it into the call's `String` error).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum ArgError {
+    Null {
+        name: &'static str,
+        n: usize,
+    },
+    Misaligned {
+        name: &'static str,
+    },
+    TooLong {
+        name: &'static str,
+        n: usize,
+    },
+    Overlap {
+        out: &'static str,
+        input: &'static str,
+    },
+}
+
+impl ArgError {
+    #[cold]
+    #[inline(never)]
+    pub(super) fn describe(self) -> String {
+        match self {
+            ArgError::Null { name, n } => format!("{name} is NULL but its length is {n}"),
+            ArgError::Misaligned { name } => format!("{name} is not aligned"),
+            ArgError::TooLong { name, n } => format!("{name}: length {n} is impossibly large"),
+            ArgError::Overlap { out, input } => format!("{out} overlaps {input}"),
+        }
+    }
+}
+
+impl From<ArgError> for String {
+    #[cold]
+    #[inline(never)]
+    fn from(e: ArgError) -> String {
+        e.describe()
+    }
+}
+
+/// The checks [`input`] and [`output`] share.
+#[inline(always)]
+fn check<T>(p: *const T, n: usize, name: &'static str) -> Result<(), ArgError> {
+    if p.is_null() {
+        return Err(ArgError::Null { name, n });
+    }
+    if !p.is_aligned() {
+        return Err(ArgError::Misaligned { name });
+    }
+    if !fits::<T>(n) {
+        return Err(ArgError::TooLong { name, n });
+    }
+    Ok(())
+}
+
 #[inline]
 pub(super) fn fits<T>(n: usize) -> bool {
     // A constant bound per type: one comparison.
@@ -15,19 +73,15 @@ pub(super) fn fits<T>(n: usize) -> bool {
 /// If `p` is non-null and `n > 0`, it must point to `n` readable, initialised `T`s that are not
 /// written during the call.
 #[inline]
-pub(super) unsafe fn input<'a, T>(p: *const T, n: usize, name: &str) -> Result<&'a [T], String> {
+pub(super) unsafe fn input<'a, T>(
+    p: *const T,
+    n: usize,
+    name: &'static str,
+) -> Result<&'a [T], ArgError> {
     if n == 0 {
         return Ok(&[]);
     }
-    if p.is_null() {
-        return Err(format!("{name} is NULL but its length is {n}"));
-    }
-    if !p.is_aligned() {
-        return Err(format!("{name} is not aligned"));
-    }
-    if !fits::<T>(n) {
-        return Err(format!("{name}: length {n} is impossibly large"));
-    }
+    check(p, n, name)?;
     // SAFETY: non-null, aligned, size within isize::MAX, and valid for `n` elements by the
     // caller's contract.
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
@@ -39,19 +93,15 @@ pub(super) unsafe fn input<'a, T>(p: *const T, n: usize, name: &str) -> Result<&
 /// If `p` is non-null and `n > 0`, it must point to `n` writable `T`s not otherwise accessed
 /// during the call (overlap with the call's input arrays is checked by [`disjoint`]).
 #[inline]
-pub(super) unsafe fn output<'a, T>(p: *mut T, n: usize, name: &str) -> Result<&'a mut [T], String> {
+pub(super) unsafe fn output<'a, T>(
+    p: *mut T,
+    n: usize,
+    name: &'static str,
+) -> Result<&'a mut [T], ArgError> {
     if n == 0 {
         return Ok(&mut []);
     }
-    if p.is_null() {
-        return Err(format!("{name} is NULL but its length is {n}"));
-    }
-    if !p.is_aligned() {
-        return Err(format!("{name} is not aligned"));
-    }
-    if !fits::<T>(n) {
-        return Err(format!("{name}: length {n} is impossibly large"));
-    }
+    check(p, n, name)?;
     // SAFETY: non-null, aligned, size within isize::MAX, and valid for writes of `n` elements by
     // the caller's contract. `T` is a plain C type for which any bit pattern the importer left in
     // the buffer is valid, so exposing it as `&mut [T]` is sound.
@@ -72,12 +122,15 @@ pub(super) fn span<T>(p: *const T, n: usize) -> (usize, usize) {
 #[inline]
 pub(super) fn disjoint(
     out: (usize, usize),
-    out_name: &str,
-    inputs: &[((usize, usize), &str)],
-) -> Result<(), String> {
+    out_name: &'static str,
+    inputs: &[((usize, usize), &'static str)],
+) -> Result<(), ArgError> {
     for ((s, e), name) in inputs {
         if out.0 < *e && *s < out.1 {
-            return Err(format!("{out_name} overlaps {name}"));
+            return Err(ArgError::Overlap {
+                out: out_name,
+                input: name,
+            });
         }
     }
     Ok(())
@@ -94,5 +147,31 @@ mod tests {
         assert!(disjoint(span(p, 2), "o", &[(span(p.wrapping_add(2), 2), "i")]).is_ok());
         assert!(disjoint(span(p, 3), "o", &[(span(p.wrapping_add(2), 2), "i")]).is_err());
         assert!(disjoint(span(p, 0), "o", &[(span(p, 2), "i")]).is_ok());
+    }
+
+    /// Each refusal is worded as before the checks stopped building messages.
+    #[test]
+    fn refusals_are_described() {
+        let a = [0u64; 2];
+        // SAFETY: NULL with a length, a misaligned and an impossibly long pointer are refused
+        // before any access.
+        unsafe {
+            let e = input::<u64>(std::ptr::null(), 3, "vr[]").unwrap_err();
+            assert_eq!(String::from(e), "vr[] is NULL but its length is 3");
+            let odd = (a.as_ptr() as *const u8).wrapping_add(1) as *const u64;
+            let e = input(odd, 1, "value[]").unwrap_err();
+            assert_eq!(String::from(e), "value[] is not aligned");
+            let e = output(a.as_ptr() as *mut u64, usize::MAX / 4, "value[]").unwrap_err();
+            assert_eq!(
+                String::from(e),
+                format!("value[]: length {} is impossibly large", usize::MAX / 4)
+            );
+            assert!(input::<u64>(std::ptr::null(), 0, "vr[]")
+                .unwrap()
+                .is_empty());
+        }
+        let p = a.as_ptr();
+        let e = disjoint(span(p, 2), "o[]", &[(span(p, 1), "i[]")]).unwrap_err();
+        assert_eq!(e.describe(), "o[] overlaps i[]");
     }
 }

@@ -382,6 +382,11 @@ pub fn step_arguments(api: &Api) {
             0.1,
             "currentCommunicationPoint must be finite",
         ),
+        (
+            f64::NEG_INFINITY,
+            0.1,
+            "currentCommunicationPoint must be finite",
+        ),
     ] {
         let f = Fmu::ready(api);
         assert_eq!(f.step(t, h), fmi2Error, "t={t} h={h}");
@@ -392,6 +397,20 @@ pub fn step_arguments(api: &Api) {
         );
         assert_eq!(f.probe_state(), "error");
     }
+    // The smallest positive step is a step.
+    let f = Fmu::ready(api);
+    assert_eq!(f.step(0.0, 5e-324), fmi2OK);
+    // A step whose end is beyond the largest double.
+    let f = Fmu::new(api);
+    assert_eq!(f.setup(f64::MAX, None), fmi2OK);
+    assert_eq!(f.enter(), fmi2OK);
+    assert_eq!(f.exit(), fmi2OK);
+    assert_eq!(f.step(f64::MAX, f64::MAX), fmi2Error);
+    assert!(
+        f.log.contains("the step would end at inf"),
+        "{:?}",
+        f.log.messages()
+    );
 }
 
 pub fn communication_point_mismatch(api: &Api) {
