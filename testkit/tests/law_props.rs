@@ -303,6 +303,70 @@ proptest! {
     }
 }
 
+/// A current or held current: anything, with the guard current (0.5 A), ±0 and the table's
+/// range often.
+fn current_or_garbage() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        any_f64(),
+        0.0..40.0f64,
+        Just(0.5),
+        Just(-0.0),
+        Just(f64::NEG_INFINITY),
+        Just(-1.0),
+        0.499_999..0.500_001f64,
+    ]
+}
+
+proptest! {
+    /// The current's validity and its guard, now one comparison in the common case
+    /// (`i + (i − i) ≥ i_min`), give the held current, the share and the current flags of the
+    /// plain form they replaced (`i ≥ 0 && finite`, else hold a valid last current or 0; then
+    /// `share` at the held current) bit for bit, for any measured and held current, in f64
+    /// and f32.
+    #[test]
+    fn the_current_guard_equals_the_plain_form(
+        i in current_or_garbage(),
+        held in current_or_garbage(),
+    ) {
+        const CURRENT: u32 = Flags::BAD_CURRENT | Flags::LOW_CURRENT | Flags::ABOVE_TABLE;
+        fn plain<R: Real>(law: &DgLaw<R>, c: &Curves<R>, st: &DgState<R>, i: R) -> (u64, u64, u32) {
+            let mut st = *st;
+            if !(st.p_f_w + st.q_f_w + st.i_a + st.psi_err_rad).is_finite() {
+                st.sanitize();
+            }
+            let mut flags = 0;
+            if i >= R::ZERO && i.is_finite() {
+                st.i_a = i;
+            } else {
+                flags |= Flags::BAD_CURRENT;
+                let held_ok = st.i_a >= R::ZERO; // false for NaN too
+                if !held_ok {
+                    st.i_a = R::ZERO;
+                }
+            }
+            let (phi, f) = law.share(c, st.i_a);
+            (st.i_a.to_f64().to_bits(), phi.to_f64().to_bits(), flags | f)
+        }
+        let law = DgLaw::new(params(0), 1.0 / 12_800.0).unwrap();
+        let c = curves();
+        let st = DgState { i_a: held, phi: 0.3, ..DgState::default() };
+        let want = plain(&law, &c, &st, i);
+        let mut s = st;
+        let o = law.step(&c, &mut s, &meas(i, 500.0, 100.0));
+        prop_assert_eq!((s.i_a.to_bits(), o.phi.to_bits(), o.flags.0 & CURRENT), want);
+
+        let (x3, g3, s3) = (fixture::I_A.map(|v| v as f32), fixture::G_W.map(|v| v as f32), fixture::SUM_W.map(|v| v as f32));
+        let cv = Curves::new(&x3, &g3, &s3).unwrap();
+        let law = DgLaw::new(params(0).convert::<f32>(), 1.0 / 12_800.0).unwrap();
+        let st = DgState { i_a: held as f32, phi: 0.3, ..DgState::default() };
+        let want = plain(&law, &cv, &st, i as f32);
+        let mut s = st;
+        let m = Measurement { i_rms_a: i as f32, p_w: 500.0, q_var: 100.0 };
+        let o = law.step(&cv, &mut s, &m);
+        prop_assert_eq!(((s.i_a as f64).to_bits(), (o.phi as f64).to_bits(), o.flags.0 & CURRENT), want);
+    }
+}
+
 proptest! {
     /// A finite power beyond MEAS_LIMIT_W, now clamped by its sign alone, steps the law exactly
     /// as the clamped value ±MEAS_LIMIT_W does (every output bit), with POWER_CLAMPED added,

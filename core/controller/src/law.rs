@@ -420,22 +420,33 @@ impl<R: Real> DgLaw<R> {
     /// current flags it raised.
     #[inline(always)]
     pub fn share(&self, curves: &Curves<R>, i_a: R) -> (R, u32) {
+        let (i_eval, low) = self.current_guard(i_a);
+        let (phi, above) = self.share_at(curves, i_eval);
+        (phi, low | above)
+    }
+
+    /// The minimum-current guard: the current `φ` is evaluated at, and LOW_CURRENT if it is
+    /// the guard current.
+    #[inline(always)]
+    fn current_guard(&self, i_a: R) -> (R, u32) {
         let p = &self.params;
-        let mut flags = 0;
-        let i_eval = if i_a < p.i_min_a {
-            flags |= Flags::LOW_CURRENT;
-            p.i_min_a
+        if i_a < p.i_min_a {
+            (p.i_min_a, Flags::LOW_CURRENT)
         } else {
-            i_a
-        };
+            (i_a, 0)
+        }
+    }
+
+    /// The share at the current `i_eval` the guard has already been applied to, and the
+    /// ABOVE_TABLE flag.
+    #[inline(always)]
+    fn share_at(&self, curves: &Curves<R>, i_eval: R) -> (R, u32) {
+        let p = &self.params;
         let (phi, above) = match p.scheme {
             Scheme::Optimal => curves.phi_and_above(p.index, i_eval),
             Scheme::Proportional { phi } => (phi, i_eval > curves.i_last_a()),
         };
-        if above {
-            flags |= Flags::ABOVE_TABLE;
-        }
-        (phi, flags)
+        (phi, if above { Flags::ABOVE_TABLE } else { 0 })
     }
 
     /// The state at start-up: filters empty, phase `theta0_turns`, `φ` at the guard current.
@@ -485,11 +496,7 @@ impl<R: Real> DgLaw<R> {
             *flags |= Flags::POWER_CLAMPED;
             // `x.clamp_to(-lim, lim)` by the sign alone: x² > lim² implies |x| > lim (rounding
             // is monotone: |x| ≤ lim would give x² ≤ lim²).
-            if x > R::ZERO {
-                lim
-            } else {
-                -lim
-            }
+            lim.copysign(x)
         }
     }
 
@@ -534,17 +541,29 @@ impl<R: Real> DgLaw<R> {
         if !sum.is_finite() {
             st.sanitize();
         }
-        let mut flags = 0;
-        if m.i_rms_a >= R::ZERO && m.i_rms_a.is_finite() {
-            st.i_a = m.i_rms_a;
+        // The common case, a valid current at or above the guard current, in one comparison
+        // (docs/design.md §9): `finite_or_nan` is NaN for ±Inf and NaN, and `i_min_a ≥ 0`;
+        // the guard leaves such a current as it is. Otherwise: hold the last valid current (0
+        // if it is not), then the guard, as `share` does.
+        let i = m.i_rms_a;
+        let (i_eval, mut flags) = if i.finite_or_nan() >= p.i_min_a {
+            st.i_a = i;
+            (i, 0)
         } else {
-            flags |= Flags::BAD_CURRENT;
-            let held_ok = st.i_a >= R::ZERO; // false for NaN too
-            if !held_ok {
-                st.i_a = R::ZERO;
+            let mut flags = 0;
+            if i.finite_or_nan() >= R::ZERO {
+                st.i_a = i;
+            } else {
+                flags |= Flags::BAD_CURRENT;
+                let held_ok = st.i_a >= R::ZERO; // false for NaN too
+                if !held_ok {
+                    st.i_a = R::ZERO;
+                }
             }
-        }
-        let (phi, share_flags) = self.share(curves, st.i_a);
+            let (i_eval, low) = self.current_guard(st.i_a);
+            (i_eval, flags | low)
+        };
+        let (phi, share_flags) = self.share_at(curves, i_eval);
         flags |= share_flags;
 
         let p_w = Self::clean_power(m.p_w, st.p_f_w, &mut flags);

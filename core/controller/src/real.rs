@@ -44,9 +44,20 @@ pub trait Real:
     fn sin_cos_turns_reduced(self) -> (Self, Self) {
         self.sin_cos_turns()
     }
+    /// `self` with the sign bit of `x` (IEEE 754 copySign: bit operations, no comparison).
+    fn copysign(self, x: Self) -> Self;
     /// The angle of the point `(x, self)` in rad, in `[−π, π]` (libm; used only by the optional
     /// phase-rate term).
     fn atan2(self, x: Self) -> Self;
+
+    /// `self` for a finite `self` (+0 for −0), NaN for ±Inf and NaN: `x + (x − x)`, as `x − x`
+    /// is 0 for every finite `x` and NaN otherwise. One comparison of it with a finite bound
+    /// tests the bound and finiteness together (the law's current, docs/design.md §9).
+    #[inline]
+    #[allow(clippy::eq_op)] // x − x is the point
+    fn finite_or_nan(self) -> Self {
+        self + (self - self)
+    }
 
     /// The larger of two numbers; `other` when `self` is NaN.
     #[inline]
@@ -126,6 +137,11 @@ impl Real for f64 {
         sin_cos_octant_f64(self)
     }
     #[inline]
+    fn copysign(self, x: Self) -> Self {
+        const SIGN: u64 = 1 << 63;
+        f64::from_bits((self.to_bits() & !SIGN) | (x.to_bits() & SIGN))
+    }
+    #[inline]
     fn atan2(self, x: Self) -> Self {
         libm::atan2(self, x)
     }
@@ -179,6 +195,11 @@ impl Real for f32 {
     #[inline]
     fn sin_cos_turns_reduced(self) -> (Self, Self) {
         sin_cos_octant_f32(self)
+    }
+    #[inline]
+    fn copysign(self, x: Self) -> Self {
+        const SIGN: u32 = 1 << 31;
+        f32::from_bits((self.to_bits() & !SIGN) | (x.to_bits() & SIGN))
     }
     #[inline]
     fn atan2(self, x: Self) -> Self {
@@ -303,6 +324,57 @@ mod tests {
         }
         std::eprintln!("f32 sin/cos: worst absolute error {worst:e}");
         assert!(worst < 3e-7, "worst error {worst}");
+    }
+
+    /// `finite_or_nan`: the value for finite inputs (+0 for −0), NaN for ±Inf and NaN.
+    #[test]
+    fn finite_or_nan_keeps_finite_values_only() {
+        for x in [0.0, 1.5, -2.0, 1e300, -f64::MAX, f64::MIN_POSITIVE] {
+            assert_eq!(x.finite_or_nan(), x);
+        }
+        for x in [0.0, 1.5, -2.0, 3e38, -f32::MAX, f32::MIN_POSITIVE] {
+            assert_eq!(x.finite_or_nan(), x);
+        }
+        assert_eq!((-0.0f64).finite_or_nan().to_bits(), 0);
+        assert_eq!((-0.0f32).finite_or_nan().to_bits(), 0);
+        for x in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            assert!(x.finite_or_nan().is_nan());
+            assert!((x as f32).finite_or_nan().is_nan());
+        }
+    }
+
+    /// `copysign` is IEEE 754's copySign: the magnitude of `self`, the sign bit of `x` (also of
+    /// ±0, ±Inf and NaN), in both precisions.
+    #[test]
+    fn copysign_takes_the_sign_bit_only() {
+        for x in [
+            2.0,
+            -2.0,
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e300,
+            -1e-300,
+        ] {
+            let want = if x.is_sign_negative() { -1e12 } else { 1e12 };
+            assert_eq!(1e12f64.copysign(x).to_bits(), f64::to_bits(want), "{x}");
+            assert_eq!(
+                Real::copysign(-1e12f64, x).to_bits(),
+                f64::to_bits(want),
+                "{x}"
+            );
+            let (x32, w32) = (x as f32, want as f32);
+            assert_eq!(Real::copysign(1e12f32, x32).to_bits(), w32.to_bits(), "{x}");
+            assert_eq!(
+                Real::copysign(-1e12f32, x32).to_bits(),
+                w32.to_bits(),
+                "{x}"
+            );
+        }
+        let neg_nan = f32::from_bits(f32::NAN.to_bits() | 1 << 31);
+        assert_eq!(Real::copysign(3.0f32, neg_nan), -3.0);
+        assert_eq!(Real::copysign(3.0f32, f32::NAN.abs()), 3.0);
     }
 
     #[test]
