@@ -106,10 +106,22 @@ impl<R: Real> FrontEndState<R> {
     /// tuned to `omega_rad_s`, and returns the measurement. Non-finite samples are replaced by
     /// zero and finite ones limited to ±[`SAMPLE_LIMIT`], so the measurement stays finite.
     pub fn measure(&mut self, v: R, i: R, omega_rad_s: R, dt_s: R) -> Measurement<R> {
+        self.measure_cleaned(clean_sample(v), clean_sample(i), omega_rad_s, dt_s)
+    }
+
+    /// [`measure`](Self::measure) with samples that are [`clean_sample`]'s already (the DG
+    /// unit's step cleans the two samples the front end and the double loop share once).
+    #[inline(always)]
+    pub(crate) fn measure_cleaned(
+        &mut self,
+        v: R,
+        i: R,
+        omega_rad_s: R,
+        dt_s: R,
+    ) -> Measurement<R> {
         let half = R::from_f64(0.5);
         let c = tan_small(half * omega_rad_s * dt_s);
         let k = R::from_f64(SOGI_K);
-        let (v, i) = (clean_sample(v), clean_sample(i));
         let step = SogiStep::new(c, k);
         step.advance(&mut self.v_alpha, &mut self.v_beta, v);
         step.advance(&mut self.i_alpha, &mut self.i_beta, i);

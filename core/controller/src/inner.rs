@@ -183,14 +183,29 @@ impl<R: Real> InnerLoop<R> {
         omega_rad_s: R,
         s: &InnerSamples<R>,
     ) -> R {
+        let clean = clean_sample::<R>;
+        let cleaned = InnerSamples {
+            v_o_v: clean(s.v_o_v),
+            i_f_a: s.i_f_a,
+            i_o_a: clean(s.i_o_a),
+        };
+        self.step_cleaned(st, v_ref_v, omega_rad_s, &cleaned)
+    }
+
+    /// [`step`](Self::step) with `v_o` and `i_o` that are [`clean_sample`]'s already (the DG
+    /// unit's step cleans the two samples the front end and the double loop share once);
+    /// `i_f`, the reference and the frequency are cleaned here.
+    #[inline(always)]
+    pub(crate) fn step_cleaned(
+        &self,
+        st: &mut InnerState<R>,
+        v_ref_v: R,
+        omega_rad_s: R,
+        s: &InnerSamples<R>,
+    ) -> R {
         let g = &self.gains;
         let clean = clean_sample::<R>;
-        let (v_ref, v_o, i_f, i_o) = (
-            clean(v_ref_v),
-            clean(s.v_o_v),
-            clean(s.i_f_a),
-            clean(s.i_o_a),
-        );
+        let (v_ref, v_o, i_f, i_o) = (clean(v_ref_v), s.v_o_v, clean(s.i_f_a), s.i_o_a);
         let omega = clean(omega_rad_s);
         // A state restored from outside might hold anything: never apply it unchecked.
         let u_now = if st.u_next_v.abs() <= g.u_max_v {

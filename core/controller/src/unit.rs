@@ -3,9 +3,10 @@
 //! simulation, DgController.fmu and the firmware all run this code after the law, so that
 //! they give the same numbers (`docs/design.md` §3.5, §3.6).
 
-use crate::frontend::FrontEndState;
+use crate::curves::Curves;
+use crate::frontend::{clean_sample, FrontEndState};
 use crate::inner::{InnerLoop, InnerSamples, InnerState};
-use crate::law::{Measurement, Output};
+use crate::law::{DgLaw, DgState, Measurement, Output};
 use crate::linedrop::LineDrop;
 use crate::real::Real;
 
@@ -79,12 +80,53 @@ impl<R: Real> DgUnit<R> {
         o: &Output<R>,
         s: &InnerSamples<R>,
     ) -> Command<R> {
+        let cleaned = InnerSamples {
+            v_o_v: clean_sample(s.v_o_v),
+            i_f_a: s.i_f_a,
+            i_o_a: clean_sample(s.i_o_a),
+        };
+        self.emt_cleaned(inner, fe, o, &cleaned)
+    }
+
+    /// One whole sample of a DG in EMT fidelity and firmware: the law through its front end
+    /// with `v_o` and `i_o` ([`DgLaw::step_instantaneous`]), then [`emt`](Self::emt) with the
+    /// samples `s`; the law's outputs and the command. Bit for bit the two calls, with the two
+    /// samples both take cleaned once instead of twice.
+    #[inline]
+    pub fn step_emt(
+        &self,
+        law: &DgLaw<R>,
+        curves: &Curves<R>,
+        st: &mut DgState<R>,
+        fe: &mut FrontEndState<R>,
+        inner: &mut InnerState<R>,
+        s: &InnerSamples<R>,
+    ) -> (Output<R>, Command<R>) {
+        let cleaned = InnerSamples {
+            v_o_v: clean_sample(s.v_o_v),
+            i_f_a: s.i_f_a,
+            i_o_a: clean_sample(s.i_o_a),
+        };
+        let o = law.step_instantaneous_cleaned(curves, st, fe, cleaned.v_o_v, cleaned.i_o_a);
+        let c = self.emt_cleaned(inner, fe, &o, &cleaned);
+        (o, c)
+    }
+
+    /// [`emt`](Self::emt) with `s.v_o_v` and `s.i_o_a` cleaned already.
+    #[inline(always)]
+    fn emt_cleaned(
+        &self,
+        inner: &mut InnerState<R>,
+        fe: &FrontEndState<R>,
+        o: &Output<R>,
+        s: &InnerSamples<R>,
+    ) -> Command<R> {
         let mut v = o.v_ref_v;
         if self.line_drop.is_on() {
             v += self.line_drop.instantaneous(fe, o.omega_rad_s);
         }
         if let Some(lp) = &self.inner {
-            v = lp.step(inner, v, o.omega_rad_s, s);
+            v = lp.step_cleaned(inner, v, o.omega_rad_s, s);
         }
         Command {
             v_rms_v: o.v_ref_rms_v,

@@ -1,6 +1,6 @@
 //! The DG unit for the EMT/firmware path: the law fed with instantaneous samples through its
 //! front end (`DgLaw::step_instantaneous`), then the line-drop compensation and the double loop
-//! (`controller::DgUnit::emt`), in `f32`. A `cascade_unit` holds the unit and its states
+//! (`controller::DgUnit::emt`), both in one call (`DgUnit::step_emt`), in `f32`. A `cascade_unit` holds the unit and its states
 //! (the front end's SOGIs, the resonator, the delayed command); the law's state stays in the
 //! `cascade_ctrl` it is stepped with. Same contract as the rest of the ABI (see the crate docs).
 
@@ -247,15 +247,14 @@ pub unsafe extern "C" fn cascade_unit_step(
         Some(_) => return CASCADE_ERR_PARAM,
         None => return CASCADE_ERR_NOT_INIT, // not made by cascade_unit_init
     }
-    let o = c
-        .law
-        .step_instantaneous(&c.curves, &mut c.state, &mut u.fe, v_o_v, i_o_a);
     let s = InnerSamples {
         v_o_v,
         i_f_a,
         i_o_a,
     };
-    let cmd = u.unit.emt(&mut u.inner, &u.fe, &o, &s);
+    let (o, cmd) = u
+        .unit
+        .step_emt(&c.law, &c.curves, &mut c.state, &mut u.fe, &mut u.inner, &s);
     // SAFETY: `out` and `u_v` are non-NULL, aligned (checked) and point to writable storage of
     // their types (contract); `c` and `u` are not used after this point.
     unsafe {

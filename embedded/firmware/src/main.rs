@@ -6,7 +6,7 @@
 //!    FMU sees them (`meas.bin` → `target-out.bin`);
 //! 2. what a DG's firmware runs at every sample: the law fed through its front end
 //!    (`DgLaw::step_instantaneous`), then the line-drop compensation and the double loop
-//!    (`DgUnit::emt`), over the samples `(v_o, i_f, i_o)` of a closed loop with Table 1's LC
+//!    (`DgUnit::emt`), both in one call (`DgUnit::step_emt`), over the samples `(v_o, i_f, i_o)` of a closed loop with Table 1's LC
 //!    filters (`emt.bin` → `target-emt-out.bin`: the law's outputs and the bridge command).
 //!
 //! With the semihosting argument `stress` (`-semihosting-config …,arg=stress`) the same two
@@ -99,8 +99,9 @@ pub fn cascade_unit_step_measured(
     u: &mut Unit,
     s: &InnerSamples<f32>,
 ) -> (Output<f32>, f32) {
-    let o = law.step_instantaneous(curves, &mut u.st, &mut u.fe, s.v_o_v, s.i_o_a);
-    let c = u.unit.emt(&mut u.inner, &u.fe, &o, s);
+    let (o, c) = u
+        .unit
+        .step_emt(law, curves, &mut u.st, &mut u.fe, &mut u.inner, s);
     (o, c.v_v)
 }
 

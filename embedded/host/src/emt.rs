@@ -6,7 +6,7 @@
 //! `R_d` = 3.3 Ω, the DGs' lines) in the EMT string of crate `network` (`network::emt::Emt`,
 //! trapezoidal, substeps of ≤ 5 µs) with the series R–L loads of Case 1
 //! (`cascade_testkit::CASE1_LOADS`, drawn at V_PCC and the nominal frequency), each DG running
-//! `DgLaw::step_instantaneous` then `DgUnit::emt` with the gains of [`gains`] (the design
+//! `DgLaw::step_instantaneous` then `DgUnit::emt` (in one call, `DgUnit::step_emt`) with the gains of [`gains`] (the design
 //! procedure `design::inner` for Table 1 at 12.8 kHz) and its own line's compensation, one
 //! sample of 1/12 800 s per step. The bridge voltage each DG commands is held
 //! over the next sample. Recorded per sample and DG: the samples the DG takes, `v_o`, `i_f`,
@@ -330,10 +330,14 @@ impl<R: Real> Dg<R> {
     }
 
     fn step(&mut self, curves: &Curves<R>, s: &InnerSamples<R>) -> (Output<R>, R) {
-        let o = self
-            .law
-            .step_instantaneous(curves, &mut self.st, &mut self.fe, s.v_o_v, s.i_o_a);
-        let c = self.unit.emt(&mut self.inner, &self.fe, &o, s);
+        let (o, c) = self.unit.step_emt(
+            &self.law,
+            curves,
+            &mut self.st,
+            &mut self.fe,
+            &mut self.inner,
+            s,
+        );
         (o, c.v_v)
     }
 }
