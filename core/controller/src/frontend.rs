@@ -62,15 +62,19 @@ impl<R: Real> SogiStep<R> {
 /// A sample as the controller takes it: a non-finite value is replaced by zero, a finite one
 /// limited to ±[`SAMPLE_LIMIT`].
 ///
-/// A sample within the limits (false for NaN) is itself, after two comparisons; only the
-/// others go through [`clean_sample_rare`]'s clamp and finiteness test. The same value as
+/// A sample within the limits is itself, after one comparison of its square; only the others
+/// go through [`clean_sample_rare`]'s clamp and finiteness test. The same value as
 /// `if x.is_finite() { x.clamp_to(−lim, lim) } else { 0 }` for every `x` (for `x` in
 /// `[−lim, lim]` that is `x`); the plain form compiles to a select chain that every sample
 /// paid in full (docs/design.md §9).
 #[inline(always)]
 pub(crate) fn clean_sample<R: Real>(x: R) -> R {
     let lim = R::from_f64(SAMPLE_LIMIT);
-    if x <= lim && x >= -lim {
+    // `|x| ≤ lim` as one comparison of the square: false for NaN and ±Inf (and for a finite
+    // square that overflows), true for every |x| ≤ lim (rounding is monotone), and false
+    // already for the floats next to ±lim outside (their squares round above lim²'s: tested
+    // in both precisions), hence for all beyond.
+    if x * x <= lim * lim {
         x
     } else {
         clean_sample_rare(x)
@@ -267,8 +271,8 @@ mod tests {
         f32::MIN_POSITIVE,
     ];
 
-    /// `clean_sample` (two comparisons, the rest out of the common path) equals the plain
-    /// `if finite { clamp } else { 0 }` it replaced, bit for bit (issue 19).
+    /// `clean_sample` (one comparison of the square, the rest out of the common path) equals the
+    /// plain `if finite { clamp } else { 0 }` it replaced, bit for bit (issue 19).
     #[test]
     fn clean_sample_equals_the_plain_form() {
         fn plain<R: Real>(x: R) -> R {
@@ -284,6 +288,20 @@ mod tests {
             .iter()
             .copied()
             .chain((0..200_000).map(|_| rng.f32()));
+        // The floats next to ±lim on both sides, in both precisions.
+        let lim32 = SAMPLE_LIMIT as f32;
+        let up32 = f32::from_bits(lim32.to_bits() + 1);
+        let down32 = f32::from_bits(lim32.to_bits() - 1);
+        for x in [up32, -up32, down32, -down32, lim32, -lim32] {
+            assert_eq!(clean_sample(x).to_bits(), plain(x).to_bits(), "{x:e}");
+        }
+        let up64 = f64::from_bits(SAMPLE_LIMIT.to_bits() + 1);
+        let down64 = f64::from_bits(SAMPLE_LIMIT.to_bits() - 1);
+        for x in [up64, -up64, down64, -down64, SAMPLE_LIMIT, -SAMPLE_LIMIT] {
+            assert_eq!(clean_sample(x).to_bits(), plain(x).to_bits(), "{x:e}");
+        }
+        assert_eq!(clean_sample(up32), lim32);
+        assert_eq!(clean_sample(-up64), -SAMPLE_LIMIT);
         for x in xs {
             assert_eq!(clean_sample(x).to_bits(), plain(x).to_bits(), "{x:e}");
             let y = x as f64 * 1.000_000_1;
