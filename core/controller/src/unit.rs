@@ -80,6 +80,9 @@ impl<R: Real> DgUnit<R> {
         o: &Output<R>,
         s: &InnerSamples<R>,
     ) -> Command<R> {
+        if self.inner.is_none() {
+            return self.emt_cleaned(inner, fe, o, s); // no double loop: the samples are unused
+        }
         let cleaned = InnerSamples {
             v_o_v: clean_sample(s.v_o_v),
             i_f_a: s.i_f_a,

@@ -32,7 +32,8 @@ impl Rng {
 
 /// `step_emt`, which cleans the two samples the front end and the double loop share once,
 /// gives every output, command and state bit of `step_instantaneous` followed by `emt`, in
-/// f32 (the firmware's) with and without line-drop compensation, for any samples.
+/// f32 (the firmware's) with and without line-drop compensation and without a double loop,
+/// for any samples.
 #[test]
 fn step_emt_is_the_law_then_emt_bit_for_bit() {
     let (x, g, s) = (
@@ -51,21 +52,14 @@ fn step_emt_is_the_law_then_emt_bit_for_bit() {
         k_ff_v: 1.0,
         u_max_v: 400.0,
     };
-    for (d, line_drop) in [
-        (0, LineDrop::off()),
-        (
-            1,
-            LineDrop {
-                r_ohm: 0.2,
-                l_h: 1e-3,
-            },
-        ),
-    ] {
+    let drop = LineDrop {
+        r_ohm: 0.2,
+        l_h: 1e-3,
+    };
+    let lp = Some(InnerLoop::new(gains, dt).unwrap());
+    for (d, line_drop, inner) in [(0, LineDrop::off(), lp), (1, drop, lp), (2, drop, None)] {
         let law = DgLaw::new(params(d).convert::<f32>(), dt).unwrap();
-        let unit = DgUnit {
-            line_drop,
-            inner: Some(InnerLoop::new(gains, dt).unwrap()),
-        };
+        let unit = DgUnit { line_drop, inner };
         let st0 = law.initial_state(&curves, 0.1);
         let (mut a, mut b) = (
             (st0, FrontEndState::default(), InnerState::default()),
