@@ -362,7 +362,7 @@ macro_rules! __export_fmi3_functions {
             nValues: usize
         ) -> $crate::abi3::fmi3Status {
             // SAFETY: the importer upholds the FMI 3.0 contract; the callee checks what it can.
-            unsafe { { let _ = (values, nValues); $crate::raw::fmi3::no_variables_of_type::<$model>(instance, $crate::Func3::GetUInt64, "UInt64", valueReferences, nValueReferences) } }
+            unsafe { $crate::raw::fmi3::get_uint64::<$model>(instance, valueReferences, nValueReferences, values, nValues) }
         }
 
         /// `fmi3GetBoolean`.

@@ -4,6 +4,7 @@
 //! operation returns `Ok(status)` or `Err(message)`; the caller ([`crate::raw`]) logs an `Err`
 //! as `"<fmi2Function>: <message>"` with status `fmi2Error`, and moves the instance to *error*.
 
+use std::borrow::Cow;
 use std::ffi::{c_char, CString};
 use std::path::PathBuf;
 
@@ -53,6 +54,9 @@ pub(crate) struct CtorArgs {
     pub resource_location: Option<String>,
     pub resource_dir: Option<PathBuf>,
     pub guid: String,
+    /// The FMI 2.0 GUID, which the FMU states carry in both interfaces (FMI 3.0's token may
+    /// differ from it: [`Fmi2Model::expected_token_for`]).
+    pub state_guid: String,
     pub visible: bool,
     pub logging_on: bool,
 }
@@ -209,8 +213,65 @@ pub(crate) struct Instance<M: Fmi2Model> {
     pub layer: LayerState,
     ctor: CtorArgs,
     index: VarIndex,
+    /// FMI 3.0 arrays ([`VariableInfo::fmi3_array`]); empty for an FMI 2.0 instance.
+    arrays: Arrays,
     /// Backing store of the strings returned by the last `fmi2GetString`.
     strings: Vec<CString>,
+}
+
+/// The FMI 3.0 arrays of a table: each array's value reference with its elements' (the rows'
+/// value references, in table order), and the elements FMI 3.0 does not address by their own
+/// value reference (all but the first), both sorted.
+#[derive(Debug, Default)]
+pub(crate) struct Arrays {
+    arrays: Vec<(u32, Vec<u32>)>,
+    hidden: Vec<u32>,
+}
+
+impl Arrays {
+    pub(crate) fn of(vars: &[VariableInfo]) -> Self {
+        let mut arrays: Vec<(u32, Vec<u32>)> = Vec::new();
+        for v in vars {
+            let Some(a) = v.fmi3_array else { continue };
+            match arrays.iter_mut().find(|(x, _)| *x == a) {
+                Some((_, e)) => e.push(v.vr),
+                None => arrays.push((a, vec![v.vr])),
+            }
+        }
+        arrays.sort_by_key(|(a, _)| *a);
+        let mut hidden: Vec<u32> = arrays
+            .iter()
+            .flat_map(|(a, e)| e.iter().copied().filter(move |v| v != a))
+            .collect();
+        hidden.sort_unstable();
+        Arrays { arrays, hidden }
+    }
+
+    /// The arrays' size (the value of the constant at `fmi3::SIZE_VALUE_REFERENCE`), if there
+    /// are arrays.
+    pub(crate) fn size(&self) -> Option<usize> {
+        self.arrays.first().map(|(_, e)| e.len())
+    }
+
+    /// The value references of the elements `vrs` address in FMI 3.0: an array's all, in
+    /// order, a scalar's its own. `Err(vr)`: `vr` is an element other than an array's first,
+    /// which FMI 3.0 does not know.
+    pub(crate) fn expand<'a>(&self, vrs: &'a [u32]) -> Result<Cow<'a, [u32]>, u32> {
+        if self.arrays.is_empty() {
+            return Ok(Cow::Borrowed(vrs));
+        }
+        let mut out = Vec::with_capacity(vrs.len());
+        for &vr in vrs {
+            if self.hidden.binary_search(&vr).is_ok() {
+                return Err(vr);
+            }
+            match self.arrays.binary_search_by_key(&vr, |(a, _)| *a) {
+                Ok(i) => out.extend_from_slice(&self.arrays[i].1),
+                Err(_) => out.push(vr),
+            }
+        }
+        Ok(Cow::Owned(out))
+    }
 }
 
 fn unknown_vr(api: Api, ty: BaseType, vr: u32) -> String {
@@ -221,10 +282,15 @@ impl<M: Fmi2Model> Instance<M> {
     pub(crate) fn new(ctor: CtorArgs, model: M, logger: Logger) -> Result<Self, String> {
         let index = VarIndex::build(model.variables())
             .map_err(|e| format!("the model's variable table is invalid: {e}"))?;
+        let arrays = match ctor.api {
+            Api::Fmi3 => Arrays::of(model.variables()),
+            Api::Fmi2 => Arrays::default(),
+        };
         Ok(Instance {
             model,
             logger,
             layer: LayerState::fresh(),
+            arrays,
             ctor,
             index,
             strings: Vec::new(),
@@ -256,6 +322,72 @@ impl<M: Fmi2Model> Instance<M> {
             Some(v) => format!("{name} vr {vr} (\"{}\")", v.name),
             None => format!("{name} vr {vr}"),
         }
+    }
+
+    /// FMI 3.0: `fmi3GetUInt64`, whose only variable is the arrays' size `n` at
+    /// `fmi3::SIZE_VALUE_REFERENCE` (when there are arrays).
+    pub(crate) fn get_uint64(&self, vrs: &[u32], out: &mut [u64]) -> Result<Status, String> {
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            match self.arrays.size() {
+                Some(n) if *vr == ::fmi3::SIZE_VALUE_REFERENCE => *slot = n as u64,
+                Some(_) => {
+                    return Err(format!(
+                        "unknown UInt64 value reference {vr} (the only UInt64 variable is the \
+                         constant n at {})",
+                        ::fmi3::SIZE_VALUE_REFERENCE
+                    ))
+                }
+                None => {
+                    return Err(format!(
+                        "unknown UInt64 value reference {vr} (this FMU has no UInt64 variable)"
+                    ))
+                }
+            }
+        }
+        Ok(Status::Ok)
+    }
+
+    /// FMI 3.0: the element value references that `vrs` address ([`Arrays::expand`]), checked
+    /// against `n_values` (FMI 3.0: `nValues` counts elements, the sum of the variables'
+    /// sizes); `what` names the count in the message.
+    pub(crate) fn expand_fmi3<'a>(
+        &self,
+        ty: BaseType,
+        vrs: &'a [u32],
+        n_values: usize,
+        what: &str,
+    ) -> Result<Cow<'a, [u32]>, String> {
+        let e = self
+            .arrays
+            .expand(vrs)
+            .map_err(|vr| unknown_vr(self.ctor.api, ty, vr))?;
+        if e.len() != n_values {
+            let arrays = vrs
+                .iter()
+                .filter_map(|vr| {
+                    let i = self
+                        .arrays
+                        .arrays
+                        .binary_search_by_key(vr, |(a, _)| *a)
+                        .ok()?;
+                    Some(format!(
+                        "value reference {vr} is an array of {}",
+                        self.arrays.arrays[i].1.len()
+                    ))
+                })
+                .collect::<Vec<_>>();
+            return Err(format!(
+                "{what} = {n_values}, but the {} value references have {} elements{}",
+                vrs.len(),
+                e.len(),
+                if arrays.is_empty() {
+                    " (all scalars)".to_string()
+                } else {
+                    format!(" ({})", arrays.join(", "))
+                }
+            ));
+        }
+        Ok(e)
     }
 
     /// Checks that every value reference exists with this base type.
@@ -853,16 +985,16 @@ impl<M: Fmi2Model> Instance<M> {
     pub(crate) fn snapshot(&self) -> Snapshot<M> {
         Snapshot {
             layer: self.layer,
-            guid: self.ctor.guid.clone(),
+            guid: self.ctor.state_guid.clone(),
             model: self.model.clone(),
         }
     }
 
     pub(crate) fn restore(&mut self, snap: &Snapshot<M>) -> Result<Status, String> {
-        if snap.guid != self.ctor.guid {
+        if snap.guid != self.ctor.state_guid {
             return Err(format!(
                 "the FMU state belongs to an instance with GUID \"{}\", this instance has GUID \"{}\"",
-                snap.guid, self.ctor.guid
+                snap.guid, self.ctor.state_guid
             ));
         }
         let model = snap.model.clone();
@@ -884,14 +1016,14 @@ impl<M: Fmi2Model> Instance<M> {
     }
 
     pub(crate) fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, String> {
-        let (layer, model) = snapshot::deserialize(bytes, &self.ctor.guid, &self.model)?;
+        let (layer, model) = snapshot::deserialize(bytes, &self.ctor.state_guid, &self.model)?;
         if !self.index.built_from(model.variables()) {
             VarIndex::build(model.variables())
                 .map_err(|e| format!("the deserialized model's variable table is invalid: {e}"))?;
         }
         Ok(Snapshot {
             layer,
-            guid: self.ctor.guid.clone(),
+            guid: self.ctor.state_guid.clone(),
             model,
         })
     }
@@ -917,5 +1049,43 @@ impl<M: Fmi2Model> Instance<M> {
             crate::logger::LOG_CALLS,
             &format!("{func} (state {})", C::state_name(self.layer.state)),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi2::{Causality as C, Variability as V};
+
+    fn row(name: &'static str, vr: u32, array: Option<u32>) -> VariableInfo {
+        VariableInfo {
+            fmi3_array: array,
+            ..VariableInfo::new(name, vr, BaseType::Real, C::Input, V::Continuous)
+        }
+    }
+
+    #[test]
+    fn an_array_value_reference_addresses_its_elements_in_table_order() {
+        // two copies, copy by copy: u_1, y_1, u_2, y_2, and a scalar
+        let vars = [
+            row("g", 0, None),
+            row("u_1", 11, Some(11)),
+            row("y_1", 12, Some(12)),
+            row("u_2", 21, Some(11)),
+            row("y_2", 22, Some(12)),
+        ];
+        let a = Arrays::of(&vars);
+        assert_eq!(a.size(), Some(2));
+        assert_eq!(
+            a.expand(&[12, 0, 11]).unwrap().as_ref(),
+            [12, 22, 0, 11, 21]
+        );
+        assert_eq!(a.expand(&[0]).unwrap().as_ref(), [0]);
+        // the other copies have no FMI 3.0 value reference of their own
+        assert_eq!(a.expand(&[0, 21]), Err(21));
+        // no arrays: the value references as they are
+        let none = Arrays::of(&vars[..1]);
+        assert_eq!(none.size(), None);
+        assert!(matches!(none.expand(&[21]), Ok(Cow::Borrowed(&[21]))));
     }
 }

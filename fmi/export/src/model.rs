@@ -28,6 +28,10 @@ pub struct VariableInfo {
     pub variability: Variability,
     /// `initial`; `None` means the FMI 2.0 default for this causality and variability.
     pub initial: Option<Initial>,
+    /// FMI 3.0: this row is an element of the 1-D array variable at this value reference (the
+    /// first element's own), its elements the rows naming it, in table order. FMI 3.0 then
+    /// addresses the elements only through the array's value reference; FMI 2.0 ignores it.
+    pub fmi3_array: Option<u32>,
 }
 
 impl VariableInfo {
@@ -46,6 +50,7 @@ impl VariableInfo {
             causality,
             variability,
             initial: None,
+            fmi3_array: None,
         }
     }
 
@@ -64,6 +69,7 @@ impl VariableInfo {
             causality,
             variability,
             initial: None,
+            fmi3_array: None,
         }
     }
 
@@ -83,6 +89,7 @@ impl VariableInfo {
             causality,
             variability,
             initial: Some(initial),
+            fmi3_array: None,
         }
     }
 
@@ -294,6 +301,17 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     ) -> Result<Cow<'static, str>, String> {
         let _ = kind;
         Self::expected_guid(resource_dir)
+    }
+
+    /// The `instantiationToken` an FMI 3.0 instance of `kind` must receive. Default: the GUID
+    /// ([`expected_guid_for`](Fmi2Model::expected_guid_for)); a model whose FMI 3.0
+    /// description has more than its FMI 2.0 one (arrays) hashes that in. The FMU states keep
+    /// the FMI 2.0 GUID in either interface (one state format).
+    fn expected_token_for(
+        kind: crate::state::Kind,
+        resource_dir: Option<&Path>,
+    ) -> Result<Cow<'static, str>, String> {
+        Self::expected_guid_for(kind, resource_dir)
     }
 
     /// Creates the model (from `fmi2Instantiate`, and again from `fmi2Reset`). An `Err` makes

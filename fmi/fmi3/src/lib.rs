@@ -21,3 +21,8 @@ pub mod abi;
 /// value references in an `int` see it unchanged, and it is not `0xFFFFFFFF`, which some
 /// importers use as "no value reference".
 pub const TIME_VALUE_REFERENCE: u32 = 0x7FFF_FFFF;
+
+/// The value reference of the `UInt64` constant `n` that sizes this project's FMI 3.0 arrays
+/// (the copies of a variable table's row template): 2³¹ − 2, next to `time`'s and reserved as
+/// it is.
+pub const SIZE_VALUE_REFERENCE: u32 = TIME_VALUE_REFERENCE - 1;

@@ -168,6 +168,24 @@ pub struct VarDef {
     /// state>"` and is listed in `<ModelStructure><Derivatives>`; `None` = no state
     /// derivative.
     pub derivative_of: Option<u32>,
+    /// For a copy of a row template (a `for k in C` section of a variable table, one per DG):
+    /// the template and the copy. FMI 2.0 ignores it (the copies are scalars `X_k`); FMI 3.0
+    /// ([`crate::fmi3::build`]) writes the copies of one template as one 1-D array.
+    pub template: Option<Template>,
+}
+
+/// The template a row is a copy of ([`VarDef::template`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Template {
+    /// The template's name (`V_ref` for `V_ref_1`, `V_ref_2`, …): the FMI 3.0 array's.
+    pub name: &'static str,
+    /// The template's description, naming no copy: the FMI 3.0 array's.
+    pub description: &'static str,
+    /// The value reference of copy 1, which identifies the template (and is the FMI 3.0
+    /// array's value reference).
+    pub first_vr: u32,
+    /// This row's copy, `1..=count`.
+    pub copy: usize,
 }
 
 impl VarDef {
@@ -189,6 +207,7 @@ impl VarDef {
             depends_on: None,
             init_depends_on: None,
             derivative_of: None,
+            template: None,
         }
     }
     /// An input: continuous if Real, discrete otherwise (needs a start value).
@@ -258,6 +277,13 @@ impl VarDef {
     pub const fn derivative_of(self, state_vr: u32) -> Self {
         VarDef {
             derivative_of: Some(state_vr),
+            ..self
+        }
+    }
+    /// This row is copy `template.copy` of `template` ([`VarDef::template`]).
+    pub const fn copy_of(self, template: Template) -> Self {
+        VarDef {
+            template: Some(template),
             ..self
         }
     }

@@ -242,7 +242,11 @@ pub fn interface_canonical_form(md: &FmiModelDescription) -> Vec<u8> {
 /// [`interface_canonical_form`], lower-case hex, with the version (8, "custom") and RFC 4122
 /// variant bits set so that the result is also a well-formed UUID.
 pub fn interface_guid(md: &FmiModelDescription) -> String {
-    let digest = Sha256::digest(interface_canonical_form(md));
+    uuid_form(&Sha256::digest(interface_canonical_form(md)))
+}
+
+/// The UUID form of a digest's first 128 bits, with the version and variant bits set.
+pub(crate) fn uuid_form(digest: &[u8]) -> String {
     let mut b = [0u8; 16];
     b.copy_from_slice(&digest[..16]);
     b[6] = (b[6] & 0x0f) | 0x80;

@@ -118,7 +118,7 @@ pub mod __private {
     pub use crate::intern;
     pub use fmi_export::state_io::{Reader, Writer};
     pub use fmi_export::Logger;
-    pub use model_description::builder::{VarDef, VarType};
+    pub use model_description::builder::{Template, VarDef, VarType};
 
     /// A row's type with the `min`/`max` of its [`Range`](crate::Range) (a Real's).
     pub fn ranged(ty: VarType, r: &crate::Range) -> VarType {

@@ -14,7 +14,7 @@
 //!   which FMI 2.0's `fmi2SetupExperiment` did; the independent variable `time` is readable at
 //!   [`::fmi3::TIME_VALUE_REFERENCE`] and never settable.
 //! * **Values.** Float64, Int32, Boolean and String are the table's Real, Integer, Boolean and
-//!   String; `nValues` must equal `nValueReferences` (every variable is a scalar). The other
+//!   String; `nValues` counts elements: an array's value reference (`VariableInfo::fmi3_array`) addresses all its elements, in order, and a mismatch is refused. The other
 //!   types (Float32, Int8 … UInt64, Binary) have no variables: an empty call is OK, any value
 //!   reference unknown. Booleans are one byte: any non-zero byte reads as true.
 //! * **`fmi3DoStep`** writes `eventHandlingNeeded = false`, `earlyReturn = false`,
@@ -34,7 +34,7 @@ use ::fmi3::abi::*;
 use crate::abi::{fmi2Component, fmi2Status};
 use crate::instance::Instance;
 use crate::logger::{Logger, Sink, LOG_STATUS_ERROR};
-use crate::model::{log_categories, Fmi2Model, Status};
+use crate::model::{log_categories, BaseType, Fmi2Model, Status};
 use crate::panic::{contain, install_hook, CallGuard};
 use crate::state::{Api, Func3};
 
@@ -297,7 +297,7 @@ fn scalar_count(n_vr: usize, n_values: usize) -> Result<(), String> {
 }
 
 macro_rules! getter3 {
-    ($(#[$doc:meta])* $fn:ident, $func:ident, $ty:ty, $method:ident) => {
+    ($(#[$doc:meta])* $fn:ident, $func:ident, $ty:ty, $bt:ident, $method:ident) => {
         $(#[$doc])*
         ///
         /// # Safety
@@ -311,14 +311,14 @@ macro_rules! getter3 {
             n_values: usize,
         ) -> fmi3Status {
             let body = |inst: &mut Instance<M>| -> Result<Status, String> {
-                scalar_count(nvr, n_values)?;
                 // SAFETY: forwarded contract: `vr` has `nvr` elements.
                 let vrs = unsafe { input(vr, nvr, "valueReferences[]") }?;
-                disjoint(span(values, nvr), "values[]", &[(span(vr, nvr), "valueReferences[]")])?;
-                // SAFETY: forwarded contract: `values` has room for `nvr` (= `n_values`)
-                // elements; it does not overlap `vr` (checked above).
-                let out = unsafe { output(values, nvr, "values[]") }?;
-                inst.$method(vrs, out)
+                let elements = inst.expand_fmi3(BaseType::$bt, vrs, n_values, "nValues")?;
+                disjoint(span(values, n_values), "values[]", &[(span(vr, nvr), "valueReferences[]")])?;
+                // SAFETY: forwarded contract: `values` has room for `n_values` elements (the
+                // elements `vrs` address, checked); it does not overlap `vr` (checked above).
+                let out = unsafe { output(values, n_values, "values[]") }?;
+                inst.$method(&elements, out)
             };
             // SAFETY: forwarded contract.
             unsafe { with_instance::<M, _, _>(c, Func3::$func, body) }
@@ -328,24 +328,24 @@ macro_rules! getter3 {
 
 getter3!(
     /// `fmi3GetFloat64`, including `time` at [`::fmi3::TIME_VALUE_REFERENCE`].
-    get_float64, GetFloat64, fmi3Float64, get_float64
+    get_float64, GetFloat64, fmi3Float64, Real, get_float64
 );
 getter3!(
     /// `fmi3GetInt32`.
-    get_int32, GetInt32, fmi3Int32, get_integer
+    get_int32, GetInt32, fmi3Int32, Integer, get_integer
 );
 getter3!(
     /// `fmi3GetBoolean` (writes 1 / 0).
-    get_boolean, GetBoolean, fmi3Boolean, get_boolean
+    get_boolean, GetBoolean, fmi3Boolean, Boolean, get_boolean
 );
 getter3!(
     /// `fmi3GetString`. The strings stay valid until the next `fmi3GetString` on this instance or
     /// `fmi3FreeInstance`.
-    get_string, GetString, fmi3String, get_string
+    get_string, GetString, fmi3String, String, get_string
 );
 
 macro_rules! setter3 {
-    ($(#[$doc:meta])* $fn:ident, $func:ident, $ty:ty, $method:ident) => {
+    ($(#[$doc:meta])* $fn:ident, $func:ident, $ty:ty, $bt:ident, $method:ident) => {
         $(#[$doc])*
         ///
         /// All value references are checked (known, settable in the current state) before any
@@ -362,12 +362,13 @@ macro_rules! setter3 {
             n_values: usize,
         ) -> fmi3Status {
             let body = |inst: &mut Instance<M>| -> Result<Status, String> {
-                scalar_count(nvr, n_values)?;
                 // SAFETY: forwarded contract: `vr` has `nvr` elements.
                 let vrs = unsafe { input(vr, nvr, "valueReferences[]") }?;
-                // SAFETY: forwarded contract: `values` has `nvr` (= `n_values`) elements.
-                let vals = unsafe { input(values, nvr, "values[]") }?;
-                inst.$method(vrs, vals)
+                let elements = inst.expand_fmi3(BaseType::$bt, vrs, n_values, "nValues")?;
+                // SAFETY: forwarded contract: `values` has `n_values` elements (the elements
+                // `vrs` address, checked).
+                let vals = unsafe { input(values, n_values, "values[]") }?;
+                inst.$method(&elements, vals)
             };
             // SAFETY: forwarded contract.
             unsafe { with_instance::<M, _, _>(c, Func3::$func, body) }
@@ -377,15 +378,15 @@ macro_rules! setter3 {
 
 setter3!(
     /// `fmi3SetFloat64`.
-    set_float64, SetFloat64, fmi3Float64, set_real
+    set_float64, SetFloat64, fmi3Float64, Real, set_real
 );
 setter3!(
     /// `fmi3SetInt32`.
-    set_int32, SetInt32, fmi3Int32, set_integer
+    set_int32, SetInt32, fmi3Int32, Integer, set_integer
 );
 setter3!(
     /// `fmi3SetBoolean` (any non-zero byte is true).
-    set_boolean, SetBoolean, fmi3Boolean, set_boolean
+    set_boolean, SetBoolean, fmi3Boolean, Boolean, set_boolean
 );
 
 /// `fmi3SetString`. Each string must be non-NULL and valid UTF-8; all are checked before any
@@ -402,17 +403,48 @@ pub unsafe fn set_string<M: Fmi2Model>(
     n_values: usize,
 ) -> fmi3Status {
     let body = |inst: &mut Instance<M>| -> Result<Status, String> {
-        scalar_count(nvr, n_values)?;
         // SAFETY: forwarded contract: `vr` has `nvr` elements.
         let vrs = unsafe { input(vr, nvr, "valueReferences[]") }?;
-        // SAFETY: forwarded contract: `values` has `nvr` elements.
-        let ptrs = unsafe { input(values, nvr, "values[]") }?;
+        let elements = inst.expand_fmi3(BaseType::String, vrs, n_values, "nValues")?;
+        // SAFETY: forwarded contract: `values` has `n_values` elements (checked above).
+        let ptrs = unsafe { input(values, n_values, "values[]") }?;
         // SAFETY: forwarded contract: each string NULL or NUL-terminated.
-        let strings = unsafe { super::values::c_strings(vrs, ptrs) }?;
-        inst.set_string(vrs, &strings)
+        let strings = unsafe { super::values::c_strings(&elements, ptrs) }?;
+        inst.set_string(&elements, &strings)
     };
     // SAFETY: forwarded contract.
     unsafe { with_instance::<M, _, _>(c, Func3::SetString, body) }
+}
+
+/// `fmi3GetUInt64`: the arrays' size `n` at [`::fmi3::SIZE_VALUE_REFERENCE`] (a scalar
+/// constant), when the FMU has arrays; any other value reference is unknown.
+///
+/// # Safety
+/// `c` an instance of this FMU; `vr` an array of `nvr` value references and `values` one of
+/// `n_values` elements (either NULL when its length is 0).
+pub unsafe fn get_uint64<M: Fmi2Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *mut fmi3UInt64,
+    n_values: usize,
+) -> fmi3Status {
+    let body = |inst: &mut Instance<M>| -> Result<Status, String> {
+        scalar_count(nvr, n_values)?;
+        // SAFETY: forwarded contract: `vr` has `nvr` elements.
+        let vrs = unsafe { input(vr, nvr, "valueReferences[]") }?;
+        disjoint(
+            span(values, nvr),
+            "values[]",
+            &[(span(vr, nvr), "valueReferences[]")],
+        )?;
+        // SAFETY: forwarded contract: `values` has room for `nvr` (= `n_values`) elements; it
+        // does not overlap `vr` (checked above).
+        let out = unsafe { output(values, nvr, "values[]") }?;
+        inst.get_uint64(vrs, out)
+    };
+    // SAFETY: forwarded contract.
+    unsafe { with_instance::<M, _, _>(c, Func3::GetUInt64, body) }
 }
 
 /// A get or set of a type that has no variables in this FMU (Float32, Int8 … UInt64, Binary):
@@ -549,15 +581,13 @@ pub unsafe fn get_directional_derivative<M: Fmi2Model>(
         if !inst.provides_directional_derivative() {
             return inst.directional_derivative(&[], &[], &[], &mut []);
         }
-        if n_seed != n_knowns || n_sensitivity != n_unknowns {
-            return Err(format!(
-                "nSeed = {n_seed} and nSensitivity = {n_sensitivity} must equal nKnowns = {n_knowns} and nUnknowns = {n_unknowns} (every variable is a scalar)"
-            ));
-        }
         // SAFETY: forwarded contract (all four arrays).
         let u = unsafe { input(unknowns, n_unknowns, "unknowns[]") }?;
         // SAFETY: as above.
         let k = unsafe { input(knowns, n_knowns, "knowns[]") }?;
+        // FMI 3.0: the seed and the sensitivity have one entry per element.
+        let u = inst.expand_fmi3(BaseType::Real, u, n_sensitivity, "nSensitivity")?;
+        let k = inst.expand_fmi3(BaseType::Real, k, n_seed, "nSeed")?;
         // SAFETY: as above.
         let s = unsafe { input(seed, n_seed, "seed[]") }?;
         disjoint(
@@ -571,7 +601,7 @@ pub unsafe fn get_directional_derivative<M: Fmi2Model>(
         )?;
         // SAFETY: as above; disjoint from every input (checked).
         let out = unsafe { output(sensitivity, n_sensitivity, "sensitivity[]") }?;
-        inst.directional_derivative(u, k, s, out)
+        inst.directional_derivative(&u, &k, s, out)
     };
     // SAFETY: forwarded contract.
     unsafe { with_instance::<M, _, _>(c, Func3::GetDirectionalDerivative, body) }

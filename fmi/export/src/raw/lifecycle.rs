@@ -2,6 +2,7 @@
 //! `fmi2FreeInstance`), `fmi2SetDebugLogging` and the lifecycle calls (`fmi2SetupExperiment`
 //! … `fmi2Reset`).
 
+use std::borrow::Cow;
 use std::cell::UnsafeCell;
 use std::ffi::{c_char, CStr, CString};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -189,8 +190,14 @@ pub(super) unsafe fn instantiate_with<M: Fmi2Model>(
             ));
             None
         });
-        let expected = M::expected_guid_for(kind, resource_dir.as_deref())
-            .map_err(|e| format!("cannot determine this FMU's {token_name}: {e}"))?;
+        let state_guid = M::expected_guid_for(kind, resource_dir.as_deref())
+            .map_err(|e| format!("cannot determine this FMU's GUID: {e}"))?
+            .into_owned();
+        let expected = match api {
+            Api::Fmi2 => Cow::Borrowed(state_guid.as_str()),
+            Api::Fmi3 => M::expected_token_for(kind, resource_dir.as_deref())
+                .map_err(|e| format!("cannot determine this FMU's {token_name}: {e}"))?,
+        };
         if guid != expected {
             return Err(guid_mismatch(
                 token_name,
@@ -206,6 +213,7 @@ pub(super) unsafe fn instantiate_with<M: Fmi2Model>(
             resource_location,
             resource_dir,
             guid,
+            state_guid,
             visible,
             logging_on,
         };

@@ -18,11 +18,20 @@ use crate::model::{self as fmi2md, FmiModelDescription, ScalarVariable, UnknownL
 
 /// The FMI 3.0 description of the table `vars` with `info`, the table and
 /// information [`crate::build`] takes for FMI 2.0: [`from_fmi2`] of [`crate::build`]'s
-/// result. So a table that FMI 2.0 refuses is refused here too ([`Error::Fmi2`]), and the
-/// instantiation token is the FMI 2.0 GUID.
+/// result, every row a scalar (a row's [`VarDef::template`] is ignored). So a table that FMI
+/// 2.0 refuses is refused here too ([`Error::Fmi2`]), and the instantiation token is the FMI
+/// 2.0 GUID.
 pub fn build(info: &ModelInfo, vars: &[VarDef]) -> Result<ModelDescription> {
     let md = crate::build(info, vars).map_err(Error::Fmi2)?;
     from_fmi2(&md)
+}
+
+/// [`build`] with the copies of each row template as one array ([`super::arrays`]); the
+/// instantiation token is then the hash of the FMI 2.0 GUID and the arrays
+/// ([`super::arrays::token`]), and a table without templates gives [`build`]'s description.
+pub fn build_arrays(info: &ModelInfo, vars: &[VarDef]) -> Result<ModelDescription> {
+    let groups = super::arrays::groups(vars)?;
+    super::arrays::apply(build(info, vars)?, &groups)
 }
 
 /// The FMI 3.0 form of an FMI 2.0 description (Model Exchange, Co-Simulation or both),

@@ -73,6 +73,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::{DefaultExperiment, LogCategories, VariableNamingConvention};
 
+pub mod arrays;
 mod convert;
 mod error;
 mod interface;
@@ -85,7 +86,7 @@ mod variables;
 mod xml;
 
 pub use crate::model::{BaseUnit, Category, DependencyKind, Initial, Variability};
-pub use convert::{build, from_fmi2};
+pub use convert::{build, build_arrays, from_fmi2};
 pub use error::{Error, Result};
 pub use interface::{CoSimulation, ModelExchange};
 pub use structure::{ModelStructure, Unknown};

@@ -28,7 +28,13 @@ macro_rules! __table_vars {
                     .describe($crate::table::__private::intern(
                         <$Cp as $crate::table::Copies>::description(
                             $d, $k, $crate::table::__private::doc_text(::core::concat!($($doc),+))),
-                    ))));
+                    ))
+                    .copy_of($crate::table::__private::Template {
+                        name: $name,
+                        description: $crate::table::__private::doc_text(::core::concat!($($doc),+)),
+                        first_vr: <$Cp as $crate::table::Copies>::vr(1, $vr::$C),
+                        copy: $k,
+                    })));
             )*
         }
     };
