@@ -18,6 +18,10 @@ pub struct FmuNetwork {
     fmu: Fmu,
     label: String,
     n: usize,
+    /// The table's (FMI 2.0) value references to the opened FMU's, by name: in FMI 3.0 the
+    /// per-DG `X_k` is element k of the array `X`, which our importer's view offers under
+    /// that name and gathers into whole arrays (`docs/design.md` §6.11).
+    vrs: std::collections::HashMap<u32, u32>,
 }
 
 impl FmuNetwork {
@@ -49,7 +53,10 @@ impl FmuNetwork {
             ));
         }
         let d = NetworkDefaults::from_config(cfg)?;
-        let want = cascaded_network::model_description(&d)?.guid;
+        let want = match fmu.fmi_version() {
+            FmiVersion::V3 => cascaded_network::model_description_fmi3(&d)?.instantiation_token,
+            _ => cascaded_network::model_description(&d)?.guid,
+        };
         if fmu.guid() != want {
             return Err(format!(
                 "{label} was not built from this configuration (its GUID {}, the configuration \
@@ -57,11 +64,22 @@ impl FmuNetwork {
                 fmu.guid()
             ));
         }
+        let vrs = cascaded_network::variables(&d)
+            .iter()
+            .map(|v| Ok((v.vr, fmu.vr(v.name)?.value_reference)))
+            .collect::<Result<_, importer::ImportError>>()
+            .map_err(|e| format!("{label}: {e}"))?;
         Ok(FmuNetwork {
             fmu,
             label,
             n: d.n(),
+            vrs,
         })
+    }
+
+    /// The opened FMU's value references of the table's `vrs`.
+    fn at(&self, vrs: &[u32]) -> Vec<u32> {
+        vrs.iter().map(|v| self.vrs[v]).collect()
     }
 
     fn err(&self, e: impl std::fmt::Display) -> Error {
@@ -81,19 +99,19 @@ impl FmuNetwork {
             .fmu
             .instantiate("stability", false, false)
             .map_err(|e| self.err(e))?;
-        inst.set_integer(&[vr::FIDELITY], &[1])
+        inst.set_integer(&self.at(&[vr::FIDELITY]), &[1])
             .map_err(|e| self.err(e))?;
         for (i, b) in circuit.branches.iter().enumerate() {
             let k = i + 1;
             inst.set_real(
-                &[
+                &self.at(&[
                     vr::dg(k, vr::L_LINE),
                     vr::dg(k, vr::R_LINE),
                     vr::dg(k, vr::L_F),
                     vr::dg(k, vr::R_F),
                     vr::dg(k, vr::C_F),
                     vr::dg(k, vr::R_D),
-                ],
+                ]),
                 &[
                     b.l_line_h,
                     b.r_line_ohm,
@@ -110,16 +128,16 @@ impl FmuNetwork {
         inst.enter_initialization_mode().map_err(|e| self.err(e))?;
         for k in 1..=self.n {
             inst.set_real(
-                &[
+                &self.at(&[
                     vr::dg(k, vr::V_REF),
                     vr::dg(k, vr::THETA),
                     vr::dg(k, vr::OMEGA),
-                ],
+                ]),
                 &[v_rms[k - 1], theta_rad[k - 1], omega_rad_s],
             )
             .map_err(|e| self.err(e))?;
         }
-        inst.set_real(&[vr::R_LOAD, vr::L_LOAD], &[load.r_ohm, load.l_h])
+        inst.set_real(&self.at(&[vr::R_LOAD, vr::L_LOAD]), &[load.r_ohm, load.l_h])
             .map_err(|e| self.err(e))?;
         inst.exit_initialization_mode().map_err(|e| self.err(e))?;
         Ok(inst)
@@ -147,6 +165,7 @@ impl NetworkPartials for FmuNetwork {
         let mut unknowns = vec![vr::I];
         unknowns.extend((1..=n).map(|k| vr::dg(k, vr::P)));
         unknowns.extend((1..=n).map(|k| vr::dg(k, vr::Q)));
+        let unknowns = self.at(&unknowns);
         let y = inst.get_real(&unknowns).map_err(|e| self.err(e))?;
         let m = 2 * n + 1;
         let mut jacobian = nalgebra::DMatrix::zeros(m, m);
@@ -161,7 +180,7 @@ impl NetworkPartials for FmuNetwork {
                 (omegas.clone(), vec![1.0; n])
             };
             let col = inst
-                .get_directional_derivative(&unknowns, &knowns, &seed)
+                .get_directional_derivative(&unknowns, &self.at(&knowns), &seed)
                 .map_err(|e| self.err(e))?;
             for (r, x) in col.iter().enumerate() {
                 jacobian[(r, c)] = *x;

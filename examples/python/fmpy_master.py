@@ -40,6 +40,20 @@ class Instance:
         self.name = name
         self.vars = {v.name: v for v in md.modelVariables}
         self.fmi3 = md.fmiVersion.startswith("3")
+        # FMI 3.0 arrays (the network's per-DG variables, X of n elements at X_1's value
+        # reference): their sizes, and the FMI 2.0 scalar names X_k that system.json uses,
+        # each as (array, 0-based element).
+        by_vr = {v.valueReference: v for v in md.modelVariables}
+        self.size = {}
+        self.elements = {}
+        for v in md.modelVariables:
+            if not getattr(v, "dimensions", None):
+                continue
+            (d,) = v.dimensions
+            n = d.start if d.start is not None else by_vr[d.valueReference].start
+            self.size[v.valueReference] = int(n)
+            for k in range(int(n)):
+                self.elements[f"{v.name}_{k + 1}"] = (v, k)
         cls = FMU3Slave if self.fmi3 else FMU2Slave
         self.fmu = cls(guid=md.guid, unzipDirectory=unzipdir,
                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
@@ -56,12 +70,52 @@ class Instance:
             self.access = {"Real": real, "Integer": integer, "Enumeration": integer,
                            "Boolean": (f.getBoolean, f.setBoolean),
                            "String": (f.getString, f.setString)}
-        self.get_reals, self.set_reals = real
+        self.real_type = "Float64" if self.fmi3 else "Real"
 
     def var(self, name):
-        if name not in self.vars:
-            raise KeyError(f"{self.name} has no variable {name!r}")
-        return self.vars[name]
+        if name in self.vars:
+            return self.vars[name]
+        if name in self.elements:
+            return self.elements[name][0]
+        raise KeyError(f"{self.name} has no variable {name!r}")
+
+    def ref(self, name):
+        """(value reference, element index or None) of a variable or array element."""
+        if name in self.elements and name not in self.vars:
+            v, k = self.elements[name]
+            return (v.valueReference, k)
+        return (self.var(name).valueReference, None)
+
+    def _gather(self, refs):
+        """One call's value references (each array once and whole, in order of first
+        mention), each ref's position in its values, and their number (FMI 3.0 nValues)."""
+        call, start, pos, total = [], {}, [], 0
+        for vr, k in refs:
+            if vr not in start:
+                start[vr] = total
+                call.append(vr)
+                total += self.size.get(vr, 1)
+            pos.append(start[vr] + (k or 0))
+        return call, pos, total
+
+    def read(self, type_, refs):
+        call, pos, total = self._gather(refs)
+        get = self.access[type_][0]
+        x = get(call, nValues=total) if self.fmi3 else get(call)
+        return [x[p] for p in pos]
+
+    def write(self, type_, refs, values):
+        """Whole arrays in one call: an array of which `refs` names only some elements is
+        read first, so that the others keep their values."""
+        call, pos, total = self._gather(refs)
+        if len(set(pos)) < total:
+            get = self.access[type_][0]
+            buf = list(get(call, nValues=total) if self.fmi3 else get(call))
+        else:
+            buf = [None] * total
+        for p, x in zip(pos, values):
+            buf[p] = x
+        self.access[type_][1](call, buf)
 
     def vr(self, name):
         return self.var(name).valueReference
@@ -76,11 +130,17 @@ class Instance:
             value = str(value)
         else:
             value = int(value)
-        self.access[v.type][1]([v.valueReference], [value])
+        self.write(v.type, [self.ref(name)], [value])
 
     def get(self, name):
         v = self.var(name)
-        return self.access[v.type][0]([v.valueReference])[0]
+        return self.read(v.type, [self.ref(name)])[0]
+
+    def get_reals(self, refs):
+        return self.read(self.real_type, refs)
+
+    def set_reals(self, refs, values):
+        self.write(self.real_type, refs, values)
 
     def setup(self, start_time, stop_time):
         """FMI 2.0: fmi2SetupExperiment, then initialisation mode; FMI 3.0:
@@ -122,14 +182,15 @@ class Microgrid:
         self.by_name = {i.name: i for i in self.instances}
         for path in self.starts:
             self._split(path)
-        # Connections into each instance, grouped by source: (source, [source vrs], [vrs]).
+        # Connections into each instance, grouped by source: (source, [source refs], [refs]),
+        # a ref (value reference, element index or None) as Instance.ref gives it.
         groups = {}
         for c in system["connections"]:
             src, src_var = self._split(c["from"])
             dst, dst_var = self._split(c["to"])
             g = groups.setdefault((dst.name, src.name), (src, [], []))
-            g[1].append(src.vr(src_var))
-            g[2].append(dst.vr(dst_var))
+            g[1].append(src.ref(src_var))
+            g[2].append(dst.ref(dst_var))
         self.into = {i.name: [g for (d, _), g in groups.items() if d == i.name]
                      for i in self.instances}
         self.inputs = {}

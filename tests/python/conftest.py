@@ -33,3 +33,74 @@ def fmu_dir(tmp_path_factory):
 @pytest.fixture(scope="session")
 def paper_config():
     return ROOT / "examples" / "paper.toml"
+
+
+class Named:
+    """Float64/Real access by variable name to an fmpy FMU2/FMU3 slave or model `fmu` with
+    description `md`. An FMI 3.0 array X (the network's per-DG variables) is also addressed by
+    the FMI 2.0 names of its elements, X_1 ... X_n; each call gathers whole arrays into one
+    FMI 3.0 call whose nValues (nSeed, nSensitivity) is the sum of the sizes, as FMI 3.0
+    counts elements."""
+
+    def __init__(self, fmu, md):
+        self.fmu = fmu
+        self.fmi3 = md.fmiVersion.startswith("3")
+        self.vars = {v.name: v for v in md.modelVariables}
+        by_vr = {v.valueReference: v for v in md.modelVariables}
+        self.size, self.elements = {}, {}
+        for v in md.modelVariables:
+            if not getattr(v, "dimensions", None):
+                continue
+            (d,) = v.dimensions
+            n = int(d.start if d.start is not None else by_vr[d.valueReference].start)
+            self.size[v.valueReference] = n
+            for k in range(n):
+                self.elements[f"{v.name}_{k + 1}"] = (v.valueReference, k)
+
+    def ref(self, name):
+        if name in self.vars:
+            return (self.vars[name].valueReference, None)
+        return self.elements[name]
+
+    def _gather(self, names):
+        call, start, pos, total = [], {}, [], 0
+        for vr, k in map(self.ref, names):
+            if vr not in start:
+                start[vr] = total
+                call.append(vr)
+                total += self.size.get(vr, 1)
+            pos.append(start[vr] + (k or 0))
+        return call, pos, total
+
+    def _get(self, call, total):
+        if self.fmi3:
+            return list(self.fmu.getFloat64(call, nValues=total))
+        return list(self.fmu.getReal(call))
+
+    def get(self, names):
+        call, pos, total = self._gather(names)
+        x = self._get(call, total)
+        return [x[p] for p in pos]
+
+    def put(self, names, values):
+        """An array of which `names` has only some elements is read first, so that the
+        others keep their values."""
+        call, pos, total = self._gather(names)
+        buf = self._get(call, total) if len(set(pos)) < total else [0.0] * total
+        for p, x in zip(pos, values):
+            buf[p] = x
+        (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(call, buf)
+
+    def dd(self, unknowns, knowns, seed):
+        """Directional derivative of `unknowns` along `knowns` with `seed` (per name; an
+        array's elements not named get seed 0)."""
+        cu, pu, tu = self._gather(unknowns)
+        ck, pk, tk = self._gather(knowns)
+        s = [0.0] * tk
+        for p, x in zip(pk, seed):
+            s[p] += x
+        if self.fmi3:
+            r = list(self.fmu.getDirectionalDerivative(cu, ck, s, tu))
+        else:
+            r = list(self.fmu.getDirectionalDerivative(cu, ck, s))
+        return [r[p] for p in pu]

@@ -14,6 +14,7 @@ from fmpy.fmi3 import FMU3Slave, fmi3Error
 from fmpy.validation import validate_fmu
 
 TIME_VR = 2**31 - 1
+SIZE_VR = 2**31 - 2
 NAMES = ["DgController", "CascadedNetwork"]
 
 
@@ -25,11 +26,31 @@ def test_fmpy_validate_finds_no_problems(fmu_dir, name):
     md = read_model_description(str(path), validate=True)
     assert md.fmiVersion == "3.0"
     md2 = read_model_description(str(fmu_dir / f"{name}.fmu"))
-    assert md.guid == md2.guid, "instantiationToken = the FMI 2.0 GUID"
-    # One table: every FMI 2.0 variable, by name and value reference, plus `time`.
-    v2 = {(v.name, v.valueReference) for v in md2.modelVariables}
+    # One table: every FMI 2.0 variable, by name and value reference, plus `time`; the
+    # network's per-DG scalars X_1 ... X_n are one array X at X_1's value reference, sized by
+    # the UInt64 constant n, and the token then hashes the grouping in.
+    arrays = {v.name: v for v in md.modelVariables if v.dimensions}
+    expected = {("time", TIME_VR)}
+    for v in md2.modelVariables:
+        base, _, k = v.name.rpartition("_")
+        if base in arrays and k.isdigit():
+            if k == "1":
+                expected.add((base, v.valueReference))
+        else:
+            expected.add((v.name, v.valueReference))
+    if arrays:
+        expected.add(("n", SIZE_VR))
+        assert md.guid != md2.guid, "the token covers the arrays"
+        n = len([v for v in md2.modelVariables if v.name.startswith("V_ref_")])
+        for a in arrays.values():
+            assert [d.valueReference for d in a.dimensions] == [SIZE_VR], a.name
+            assert "DG " not in (a.description or ""), a.description
+        start = arrays["V_ref"].start.split()
+        assert len(start) == n, start
+    else:
+        assert md.guid == md2.guid, "instantiationToken = the FMI 2.0 GUID"
     v3 = {(v.name, v.valueReference) for v in md.modelVariables}
-    assert v3 == v2 | {("time", TIME_VR)}
+    assert v3 == expected
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -37,9 +58,20 @@ def test_simulated_alone_equals_the_fmi2_archive(fmu_dir, name):
     kw = dict(stop_time=0.05, output_interval=1 / 12800, step_size=1 / 12800)
     r2 = simulate_fmu(str(fmu_dir / f"{name}.fmu"), **kw)
     r3 = simulate_fmu(str(fmu_dir / "fmi3" / f"{name}.fmu"), **kw)
-    assert r2.dtype.names == r3.dtype.names and len(r2) == len(r3) == 641
+    assert len(r2) == len(r3) == 641
+
+    # An FMI 2.0 column X_k is element k of the FMI 3.0 array X (recorded with its shape).
+    def column3(col):
+        if col in r3.dtype.names:
+            return r3[col]
+        base, _, k = col.rpartition("_")
+        assert r3[base].shape == (641, 3), (col, r3[base].shape)
+        return r3[base][:, int(k) - 1]
+
+    arrays = [c for c in r3.dtype.names if r3[c].ndim == 2]
+    assert len(r3.dtype.names) + 2 * len(arrays) == len(r2.dtype.names)
     for col in r2.dtype.names:
-        a, b = r2[col].astype(float), r3[col].astype(float)
+        a, b = r2[col].astype(float), column3(col).astype(float)
         assert np.array_equal(a, b), (col, np.max(np.abs(a - b)))
 
 
@@ -58,12 +90,14 @@ def test_time_and_emt_state_serialized_continue_bit_for_bit(fmu_dir):
     dt = 1.0 / 12800.0
 
     def drive(s, t, r_load):
-        ins = [vr[f"v_ref_{k}"] for k in (1, 2, 3)] + [vr["R_load"]]
+        # the array v_ref (all three elements) and the scalar R_load: nValues = 4
+        ins = [vr["v_ref"], vr["R_load"]]
         vals = [40.0 * math.sin(2 * math.pi * 50.0 * t + k) for k in (1, 2, 3)] + [r_load]
         s.setFloat64(ins, vals)
         s.doStep(currentCommunicationPoint=t, communicationStepSize=dt)
 
-    outs = [vr[n] for n in ("i", "v_pcc", "v_1", "v_3", "P_2")]
+    # i, v_pcc, then the arrays v (3 elements) and P (3): nValues = 8
+    outs = [vr[n] for n in ("i", "v_pcc", "v", "P")]
     a = slave(md, unzipped, "a")
     a.setInt32([vr["fidelity"]], [2])
     a.enterInitializationMode(startTime=0.25)
@@ -90,7 +124,8 @@ def test_time_and_emt_state_serialized_continue_bit_for_bit(fmu_dir):
         drive(a, t, r_load)
         drive(b, t, r_load)
         t += dt
-        ya, yb = a.getFloat64(outs), b.getFloat64(outs)
+        ya, yb = a.getFloat64(outs, nValues=8), b.getFloat64(outs, nValues=8)
+        assert len(ya) == 8
         assert [x.hex() for x in ya] == [x.hex() for x in yb], (j, ya, yb)
     for s in (a, b):
         s.terminate()

@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import Named
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
@@ -64,16 +65,16 @@ def me_instance(fmu_dir, fmi, name="me"):
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_directional_derivatives_equal_central_differences(fmu_dir, fmi):
     md, fmu = me_instance(fmu_dir, fmi)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    get = fmu.getReal if fmi == 2 else fmu.getFloat64
-    put = fmu.setReal if fmi == 2 else fmu.setFloat64
+    # by name; an FMI 3.0 array's elements as X_k, gathered into whole arrays (conftest.Named)
+    named = Named(fmu, md)
+    get, put = named.get, named.put
     if fmi == 2:
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
     else:
         fmu.enterInitializationMode(startTime=0.0)
-    put([vr[f"v_ref_{k}"] for k in (1, 2, 3)], [30.0, -12.0, 55.0])
-    put([vr["R_load"], vr["L_load"]], [14.0, 5e-3])
+    put([f"v_ref_{k}" for k in (1, 2, 3)], [30.0, -12.0, 55.0])
+    put(["R_load", "L_load"], [14.0, 5e-3])
     fmu.exitInitializationMode()
     if fmi == 2:
         fmu.newDiscreteStates()
@@ -89,16 +90,13 @@ def test_directional_derivatives_equal_central_differences(fmu_dir, fmi):
         fmu.setContinuousStates((len(xs) * ctypes.c_double)(*xs), len(xs))
 
     set_states(x)
-    unknowns = [v.valueReference for v in md.modelVariables if v.name.startswith("der(x_")]
-    unknowns += [vr[n] for n in ("I", "i", "V_pcc", "P_load", "P_2", "Q_3", "v_1")]
-    knowns = [v.valueReference for v in states]
-    knowns += [vr[n] for n in ("v_ref_1", "omega_2", "R_load", "L_load")]
+    unknowns = [v.name for v in md.modelVariables if v.name.startswith("der(x_")]
+    unknowns += ["I", "i", "V_pcc", "P_load", "P_2", "Q_3", "v_1"]
+    knowns = [v.name for v in states]
+    knowns += ["v_ref_1", "omega_2", "R_load", "L_load"]
     worst = 0.0
     for j, kv in enumerate(knowns):
-        if fmi == 2:
-            d = fmu.getDirectionalDerivative(unknowns, [kv], [1.0])
-        else:
-            d = fmu.getDirectionalDerivative(unknowns, [kv], [1.0], len(unknowns))
+        d = named.dd(unknowns, [kv], [1.0])
         base = get([kv])[0]
         step = 1e-6 * max(abs(base), 1e-3)
 
@@ -163,6 +161,12 @@ def case1_network_run(fmu_dir, paper_config):
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_cvode_on_the_recorded_inputs_reproduces_the_co_simulation_network(
         fmu_dir, case1_network_run, fmi):
+    if fmi == 3:
+        # Measured: fmpy 0.3.32's simulate_fmu input (fmpy.simulation.Input) stacks every
+        # continuous Float64 input signal into one table (np.stack), which fails ("all input
+        # arrays must have the same shape") for the FMI 3.0 network's array inputs v_ref and
+        # omega (3 elements) beside the scalars R_load and L_load. docs/design.md §13.8.
+        pytest.skip("fmpy 0.3.32 cannot feed array inputs beside scalar ones")
     dt, steps, ins, outs, u, y = case1_network_run
     # The inputs held over each step: two samples per step, the second at the next step's
     # time (fmpy makes a time event of each repeated time).

@@ -8,6 +8,8 @@ import math
 import pytest
 from fmpy import extract, read_model_description
 
+from conftest import Named
+
 ARCHIVES = {2: "CascadedNetwork.fmu", 3: "fmi3/CascadedNetwork.fmu"}
 OUTPUTS = ["I", "i", "V_pcc", "v_pcc", "P_load", "Q_load"] + [
     f"{o}_{k}" for k in (1, 2, 3) for o in ("P", "Q", "v", "i_f")
@@ -31,8 +33,7 @@ def cs_instance(fmu_dir, fmi, fidelity):
               modelIdentifier=md.coSimulation.modelIdentifier, instanceName="dd")
     fmu.instantiate()
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    get = fmu.getReal if fmi == 2 else fmu.getFloat64
-    put = fmu.setReal if fmi == 2 else fmu.setFloat64
+    named = Named(fmu, md)
     put_int = fmu.setInteger if fmi == 2 else fmu.setInt32
     put_int([vr["fidelity"]], [fidelity])
     if fmi == 2:
@@ -42,38 +43,33 @@ def cs_instance(fmu_dir, fmi, fidelity):
         fmu.enterInitializationMode(startTime=0.0)
     w = 2 * math.pi * 50
     for k in (1, 2, 3):
-        put([vr[f"V_ref_{k}"], vr[f"theta_{k}"], vr[f"omega_{k}"]],
-            [30.0 + 5 * k, 0.02 * k - 0.03, w + 0.1 * k - 0.2])
-    put([vr["R_load"], vr["L_load"]], [9.0, 4e-3])
+        named.put([f"V_ref_{k}", f"theta_{k}", f"omega_{k}"],
+                  [30.0 + 5 * k, 0.02 * k - 0.03, w + 0.1 * k - 0.2])
+    named.put(["R_load", "L_load"], [9.0, 4e-3])
     fmu.exitInitializationMode()
     t = 0.0
     for _ in range(256):
         if fidelity == 2:
-            put([vr[f"v_ref_{k}"] for k in (1, 2, 3)],
-                [60 * math.sin(w * t + 0.1 * k) for k in (1, 2, 3)])
+            named.put([f"v_ref_{k}" for k in (1, 2, 3)],
+                      [60 * math.sin(w * t + 0.1 * k) for k in (1, 2, 3)])
         fmu.doStep(t, DT)
         t += DT
-    return md, fmu, vr, get, put, t
-
-
-def dd(fmu, fmi, unknowns, knowns, seed):
-    if fmi == 2:
-        return list(fmu.getDirectionalDerivative(unknowns, knowns, seed))
-    return list(fmu.getDirectionalDerivative(unknowns, knowns, seed, len(unknowns)))
+    return md, fmu, named, t
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_phasor_partials_equal_central_differences(fmu_dir, fmi):
-    md, fmu, vr, get, put, t = cs_instance(fmu_dir, fmi, 1)
+    md, fmu, named, t = cs_instance(fmu_dir, fmi, 1)
+    get, put = named.get, named.put
     if fmi == 2:
         assert md.coSimulation.providesDirectionalDerivative
-    outs = [vr[o] for o in OUTPUTS]
+    outs = OUTPUTS
     y0 = get(outs)
     rounding = 64 * 2.2e-16 * max(abs(y) for y in y0)
     worst = 0.0
     for name in INPUTS:
-        kv = vr[name]
-        d = dd(fmu, fmi, outs, [kv], [1.0])
+        kv = name
+        d = named.dd(outs, [kv], [1.0])
         h = STEP[name.rsplit("_", 1)[0] if name[-1].isdigit() else name]
         base = get([kv])[0]
 
@@ -102,13 +98,14 @@ def test_phasor_partials_equal_central_differences(fmu_dir, fmi):
 
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_emt_outputs_have_no_feedthrough(fmu_dir, fmi):
-    md, fmu, vr, get, put, t = cs_instance(fmu_dir, fmi, 2)
-    outs = [vr[o] for o in OUTPUTS]
+    md, fmu, named, t = cs_instance(fmu_dir, fmi, 2)
+    get, put = named.get, named.put
+    outs = OUTPUTS
     y0 = get(outs)
     assert max(abs(y) for y in y0) > 1.0
     for name in INPUTS:
-        kv = vr[name]
-        assert all(x == 0.0 for x in dd(fmu, fmi, outs, [kv], [1.0])), name
+        kv = name
+        assert all(x == 0.0 for x in named.dd(outs, [kv], [1.0])), name
         base = get([kv])[0]
         put([kv], [base + 0.01])
         assert get(outs) == y0, name

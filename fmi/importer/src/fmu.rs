@@ -80,6 +80,8 @@ pub(crate) struct FmuInner {
     pub(crate) description: FmiModelDescription,
     /// The FMI 3.0 description as read (FMI 3.0 FMUs only).
     pub(crate) description3: Option<fmi3::ModelDescription>,
+    /// The view's array elements (`crate::view::Elements`; FMI 3.0 arrays only).
+    pub(crate) elements: crate::view::Elements,
     pub(crate) by_name: HashMap<String, usize>,
     pub(crate) root: PathBuf,
     pub(crate) binary: PathBuf,
@@ -225,12 +227,27 @@ impl Fmu {
             }
         };
 
-        let by_name = description
+        let elements = match &description3 {
+            Some(md3) => crate::view::fmi2_view(md3)?.1,
+            None => Default::default(),
+        };
+        let mut by_name: HashMap<String, usize> = description
             .variables()
             .iter()
             .enumerate()
             .map(|(i, v)| (v.name.clone(), i))
             .collect();
+        // An array element `X[k]` is also found as `X_k` (the FMI 2.0 form of the per-copy
+        // scalars, which connection files such as system.json name), unless a variable has
+        // that name.
+        for (i, v) in description.variables().iter().enumerate() {
+            if !elements.of.contains_key(&v.value_reference) {
+                continue;
+            }
+            if let Some((base, k)) = v.name.strip_suffix(']').and_then(|s| s.rsplit_once('[')) {
+                by_name.entry(format!("{base}_{k}")).or_insert(i);
+            }
+        }
         let resources_uri = file_uri(&root.join("resources"));
         let resource_path = resource_path(&root.join("resources"));
         Ok(Fmu {
@@ -239,6 +256,7 @@ impl Fmu {
                 _library: library,
                 description,
                 description3,
+                elements,
                 by_name,
                 root,
                 binary,
@@ -421,7 +439,7 @@ fn read_description(
                 path: path.clone(),
                 source,
             })?;
-            let view = crate::view::fmi2_view(&md3)?;
+            let (view, _) = crate::view::fmi2_view(&md3)?;
             Ok((view, Some(md3)))
         }
         Err(model_description::Error::UnsupportedVersion(version)) => {

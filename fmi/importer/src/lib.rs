@@ -113,7 +113,7 @@ mod fmu;
 mod instance;
 mod logging;
 pub mod master;
-mod view;
+pub mod view;
 
 pub use archive::ExtractLimits;
 pub use error::{FmiError, ImportError};

@@ -10,9 +10,19 @@
 //!   *effective* variability (FMI 3.0's defaults differ from FMI 2.0's, so it is always
 //!   written), `initial` (dropped on inputs, where FMI 2.0 allows none), start, unit, display
 //!   unit, range and nominal; the independent variable `time` is the independent `<Real>`;
-//! - every other type (Float32, Int8 … UInt64), array variables (`<Dimension>`) and structural
-//!   parameters are refused ([`ImportError::UnsupportedVariable`]): the safe API reads and
-//!   writes Float64, Int32, Boolean and String scalars only;
+//! - a 1-D array `X` of n elements (`<Dimension start>`, or `valueReference` naming a `UInt64`
+//!   constant) is n scalars `X[1]` … `X[n]`, each with the array's attributes and its own start
+//!   value; `X[1]` keeps the array's value reference, the others get value references from
+//!   [`ELEMENT_VR_BASE`] = 2³¹ up, in order, which the [`Elements`] map back to (array, index):
+//!   the instance gathers them into whole arrays, one FMI 3.0 call with `nValues` the sum of
+//!   the sizes (`crate::Instance::get_real` …, `get_directional_derivative`, whose seeds and
+//!   sensitivities FMI 3.0 counts per element). The `UInt64` constant that sizes arrays is not
+//!   in the view. `crate::Fmu::vr` also finds `X[k]` as `X_k` (the FMI 2.0 form of the copies
+//!   that connection files such as `system.json` name) unless a variable has that name;
+//! - every other type (Float32, Int8 … UInt64), arrays of more dimensions or sized by a
+//!   structural parameter, and structural parameters are refused
+//!   ([`ImportError::UnsupportedVariable`]): the safe API reads and writes Float64, Int32,
+//!   Boolean and String values only;
 //! - `instantiationToken` is the view's `guid` (what the importer passes to
 //!   `fmi3InstantiateCoSimulation`), `fmiVersion` stays `"3.0"`;
 //! - the `<CoSimulation>` flags under their FMI 2.0 names (`canGetAndSetFMUState` →
@@ -22,7 +32,8 @@
 //! - units with their display units (an `inverse` display unit has no FMI 2.0 form and is left
 //!   out), log categories and the default experiment as they are;
 //! - `<ModelStructure>` by 1-based index: outputs, derivatives and initial unknowns in their
-//!   order, dependencies from value references to indices; the outputs' and derivatives' lists
+//!   order (an array's unknown once per element), dependencies from value references to
+//!   indices (on an array: on each of its elements); the outputs' and derivatives' lists
 //!   without the parameters, which FMI 3.0 counts among their Knowns and FMI 2.0 does not.
 
 use std::collections::HashMap;
@@ -35,24 +46,134 @@ use model_description::{
 
 use crate::error::ImportError;
 
-/// The FMI 2.0 view of `md` (see the module docs).
-pub(crate) fn fmi2_view(md: &fmi3::ModelDescription) -> Result<FmiModelDescription, ImportError> {
+/// The elements of the FMI 3.0 arrays in the view: each element's view value reference with its
+/// array's value reference and its 0-based index, and each array's size. Empty without arrays.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Elements {
+    /// View value reference -> (the array's value reference, 0-based index).
+    pub of: HashMap<u32, (u32, usize)>,
+    /// The array's value reference -> its number of elements.
+    pub len: HashMap<u32, usize>,
+}
+
+/// The first value reference the view gives to array elements after the first (which keeps
+/// the array's): 2³¹, above every value reference of this project's FMI 3.0 descriptions;
+/// the view refuses a description that uses one from here on.
+pub const ELEMENT_VR_BASE: u32 = 0x8000_0000;
+
+/// The FMI 2.0 view of `md` (see the module docs), and its array elements.
+pub fn fmi2_view(
+    md: &fmi3::ModelDescription,
+) -> Result<(FmiModelDescription, Elements), ImportError> {
     let cs = md
         .co_simulation
         .as_ref()
         .ok_or_else(|| ImportError::NotCoSimulation {
             model_name: md.model_name.clone(),
         })?;
-    let mut variables = Vec::with_capacity(md.variables().len());
-    for v in md.variables() {
-        variables.push(variable(v)?);
-    }
-    let index: HashMap<u32, u32> = md
+    // The UInt64 constants that size arrays: read for the sizes, not in the view.
+    let sizes: Vec<u32> = md
         .variables()
         .iter()
-        .enumerate()
-        .map(|(i, v)| (v.value_reference, i as u32 + 1))
+        .flat_map(|v| v.dimensions.iter().filter_map(|d| d.value_reference))
         .collect();
+    let size_of = |v: &fmi3::Variable| -> Result<usize, ImportError> {
+        let refuse = |reason: String| ImportError::UnsupportedVariable {
+            name: v.name.clone(),
+            reason,
+        };
+        let [d] = v.dimensions.as_slice() else {
+            return Err(refuse(format!(
+                "an array of {} dimensions; this importer reads 1-D arrays only",
+                v.dimensions.len()
+            )));
+        };
+        let n = match (d.start, d.value_reference) {
+            (Some(n), _) => n,
+            (None, Some(vr)) => match md.variable(vr) {
+                Some(s)
+                    if s.effective_variability() == fmi3::Variability::Constant
+                        && matches!(&s.ty, fmi3::VariableType::UInt64(x) if x.start.len() == 1) =>
+                {
+                    let fmi3::VariableType::UInt64(x) = &s.ty else {
+                        unreachable!()
+                    };
+                    x.start[0]
+                }
+                _ => {
+                    return Err(refuse(
+                        "sized by a structural parameter; this importer has no Configuration \
+                         Mode"
+                            .into(),
+                    ))
+                }
+            },
+            (None, None) => return Err(refuse("a <Dimension> without size".into())),
+        };
+        usize::try_from(n).map_err(|_| refuse(format!("{n} elements")))
+    };
+    let mut variables = Vec::with_capacity(md.variables().len());
+    let mut elements = Elements::default();
+    // view indices (1-based) of each FMI 3.0 value reference: one for a scalar, every
+    // element's for an array
+    let mut indices: HashMap<u32, Vec<u32>> = HashMap::new();
+    let mut next_vr = ELEMENT_VR_BASE;
+    for v in md.variables() {
+        if v.value_reference >= ELEMENT_VR_BASE {
+            return Err(ImportError::UnsupportedVariable {
+                name: v.name.clone(),
+                reason: format!(
+                    "value reference {} is at or above {ELEMENT_VR_BASE}, which this importer \
+                     gives to array elements",
+                    v.value_reference
+                ),
+            });
+        }
+        if !v.is_array() {
+            if sizes.contains(&v.value_reference)
+                && matches!(v.ty, fmi3::VariableType::UInt64(_))
+                && v.effective_variability() == fmi3::Variability::Constant
+            {
+                continue;
+            }
+            variables.push(variable(v)?);
+            indices.insert(v.value_reference, vec![variables.len() as u32]);
+            continue;
+        }
+        let n = size_of(v)?;
+        let starts = v.ty.start_len();
+        if starts > 1 && starts != n {
+            return Err(ImportError::UnsupportedVariable {
+                name: v.name.clone(),
+                reason: format!("{starts} start values for {n} elements"),
+            });
+        }
+        elements.len.insert(v.value_reference, n);
+        let mut at = Vec::with_capacity(n);
+        for i in 0..n {
+            let vr = if i == 0 { v.value_reference } else { next_vr };
+            if i > 0 {
+                next_vr =
+                    next_vr
+                        .checked_add(1)
+                        .ok_or_else(|| ImportError::UnsupportedVariable {
+                            name: v.name.clone(),
+                            reason: "too many array elements".into(),
+                        })?;
+            }
+            let e = fmi3::Variable {
+                name: format!("{}[{}]", v.name, i + 1),
+                value_reference: vr,
+                dimensions: Vec::new(),
+                ty: element_start(&v.ty, if starts == 1 { 0 } else { i }),
+                ..v.clone()
+            };
+            variables.push(variable(&e)?);
+            elements.of.insert(vr, (v.value_reference, i));
+            at.push(variables.len() as u32);
+        }
+        indices.insert(v.value_reference, at);
+    }
     let parameter = |vr: &u32| {
         md.variable(*vr).is_some_and(|v| {
             matches!(
@@ -63,27 +184,45 @@ pub(crate) fn fmi2_view(md: &fmi3::ModelDescription) -> Result<FmiModelDescripti
     };
     let unknowns = |list: &[fmi3::Unknown], drop_parameters: bool| {
         list.iter()
-            .filter_map(|u| {
-                let at = *index.get(&u.value_reference)?;
-                let (deps, kinds) = match &u.dependencies {
-                    None => (None, None),
+            .flat_map(|u| {
+                let at = indices.get(&u.value_reference).cloned().unwrap_or_default();
+                let lists = match &u.dependencies {
+                    None => Some((None, None)),
                     Some(d) => {
                         let keep: Vec<usize> = (0..d.len())
                             .filter(|&i| !(drop_parameters && parameter(&d[i])))
                             .collect();
-                        let deps: Option<Vec<u32>> =
-                            keep.iter().map(|&i| index.get(&d[i]).copied()).collect();
-                        let kinds = u
-                            .dependencies_kind
-                            .as_ref()
-                            .and_then(|k| keep.iter().map(|&i| k.get(i).copied()).collect());
-                        (Some(deps?), kinds)
+                        let mut deps = Vec::new();
+                        let mut kinds = Vec::new();
+                        let mut known = true;
+                        for &i in &keep {
+                            match indices.get(&d[i]) {
+                                Some(ix) => {
+                                    deps.extend(ix);
+                                    if let Some(k) =
+                                        u.dependencies_kind.as_ref().and_then(|k| k.get(i))
+                                    {
+                                        kinds.extend(std::iter::repeat_n(*k, ix.len()));
+                                    }
+                                }
+                                None => known = false,
+                            }
+                        }
+                        known.then(|| {
+                            let kinds = (u.dependencies_kind.is_some()
+                                && kinds.len() == deps.len())
+                            .then_some(kinds);
+                            (Some(deps), kinds)
+                        })
                     }
                 };
-                Some(model_description::Unknown {
-                    index: at,
-                    dependencies: deps,
-                    dependencies_kind: kinds,
+                at.into_iter().filter_map(move |index| {
+                    let (deps, kinds) = lists.clone()?;
+                    Some(model_description::Unknown {
+                        index,
+                        dependencies: deps,
+                        dependencies_kind: kinds,
+                    })
                 })
             })
             .collect::<Vec<_>>()
@@ -101,56 +240,73 @@ pub(crate) fn fmi2_view(md: &fmi3::ModelDescription) -> Result<FmiModelDescripti
     capabilities.can_get_and_set_fmu_state = cs.can_get_and_set_fmu_state;
     capabilities.can_serialize_fmu_state = cs.can_serialize_fmu_state;
     capabilities.provides_directional_derivative = cs.provides_directional_derivatives;
-    Ok(FmiModelDescription {
-        fmi_version: md.fmi_version.clone(),
-        model_name: md.model_name.clone(),
-        guid: md.instantiation_token.clone(),
-        description: md.description.clone(),
-        author: md.author.clone(),
-        version: md.version.clone(),
-        copyright: md.copyright.clone(),
-        license: md.license.clone(),
-        generation_tool: md.generation_tool.clone(),
-        generation_date_and_time: md.generation_date_and_time.clone(),
-        variable_naming_convention: md.variable_naming_convention,
-        number_of_event_indicators: None,
-        // The view is of the Co-Simulation interface, the one this importer runs.
-        model_exchange: None,
-        co_simulation: Some(CoSimulation {
-            model_identifier: cs.model_identifier.clone(),
-            capabilities,
-        }),
-        unit_definitions: UnitDefinitions {
-            units: md
-                .unit_definitions
-                .units
-                .iter()
-                .map(|u| model_description::Unit {
-                    name: u.name.clone(),
-                    base_unit: u.base_unit,
-                    display_units: u
-                        .display_units
-                        .iter()
-                        .filter(|d| !d.inverse)
-                        .map(|d| model_description::DisplayUnit {
-                            name: d.name.clone(),
-                            factor: d.factor,
-                            offset: d.offset,
-                        })
-                        .collect(),
-                })
-                .collect(),
+    Ok((
+        FmiModelDescription {
+            fmi_version: md.fmi_version.clone(),
+            model_name: md.model_name.clone(),
+            guid: md.instantiation_token.clone(),
+            description: md.description.clone(),
+            author: md.author.clone(),
+            version: md.version.clone(),
+            copyright: md.copyright.clone(),
+            license: md.license.clone(),
+            generation_tool: md.generation_tool.clone(),
+            generation_date_and_time: md.generation_date_and_time.clone(),
+            variable_naming_convention: md.variable_naming_convention,
+            number_of_event_indicators: None,
+            // The view is of the Co-Simulation interface, the one this importer runs.
+            model_exchange: None,
+            co_simulation: Some(CoSimulation {
+                model_identifier: cs.model_identifier.clone(),
+                capabilities,
+            }),
+            unit_definitions: UnitDefinitions {
+                units: md
+                    .unit_definitions
+                    .units
+                    .iter()
+                    .map(|u| model_description::Unit {
+                        name: u.name.clone(),
+                        base_unit: u.base_unit,
+                        display_units: u
+                            .display_units
+                            .iter()
+                            .filter(|d| !d.inverse)
+                            .map(|d| model_description::DisplayUnit {
+                                name: d.name.clone(),
+                                factor: d.factor,
+                                offset: d.offset,
+                            })
+                            .collect(),
+                    })
+                    .collect(),
+            },
+            type_definitions: Default::default(),
+            log_categories: md.log_categories.clone(),
+            default_experiment: md.default_experiment,
+            model_variables: ModelVariables { variables },
+            model_structure: ModelStructure {
+                outputs: unknowns(&ms.outputs, true),
+                derivatives: unknowns(&ms.continuous_state_derivatives, true),
+                initial_unknowns: unknowns(&ms.initial_unknowns, false),
+            },
         },
-        type_definitions: Default::default(),
-        log_categories: md.log_categories.clone(),
-        default_experiment: md.default_experiment,
-        model_variables: ModelVariables { variables },
-        model_structure: ModelStructure {
-            outputs: unknowns(&ms.outputs, true),
-            derivatives: unknowns(&ms.continuous_state_derivatives, true),
-            initial_unknowns: unknowns(&ms.initial_unknowns, false),
-        },
-    })
+        elements,
+    ))
+}
+
+/// An array's type with only the start value of element `i` (none if the array has none).
+fn element_start(ty: &fmi3::VariableType, i: usize) -> fmi3::VariableType {
+    use fmi3::VariableType as T;
+    let mut t = ty.clone();
+    match &mut t {
+        T::Float64(x) => x.start = x.start.get(i).copied().into_iter().collect(),
+        T::Int32(x) => x.start = x.start.get(i).copied().into_iter().collect(),
+        T::Boolean(x) => x.start = x.start.get(i).copied().into_iter().collect(),
+        T::String(x) => x.start = x.start.get(i).cloned().into_iter().collect(),
+        _ => {}
+    }
+    t
 }
 
 fn variable(v: &fmi3::Variable) -> Result<ScalarVariable, ImportError> {
@@ -268,7 +424,7 @@ mod tests {
         let info = ModelInfo::new("M", "M");
         let fmi2 = model_description::build(&info, VARS).unwrap();
         let md3 = fmi3::build(&info, VARS).unwrap();
-        (fmi2, fmi2_view(&md3).unwrap())
+        (fmi2, fmi2_view(&md3).unwrap().0)
     }
 
     #[test]
@@ -316,16 +472,14 @@ mod tests {
         let info = ModelInfo::new("M", "M");
         let base = fmi3::build(&info, VARS).unwrap();
         let mut arr = base.clone();
-        arr.model_variables.variables[2]
-            .dimensions
-            .push(fmi3::Dimension::fixed(3));
+        arr.model_variables.variables[2].dimensions = vec![fmi3::Dimension::fixed(3); 2];
         let mut f32v = base.clone();
         f32v.model_variables.variables[2].ty =
             fmi3::VariableType::Float32(fmi3::FloatVariable::default());
         let mut sp = base.clone();
         sp.model_variables.variables[1].causality = Some(fmi3::Causality::StructuralParameter);
         for (md, name, what) in [
-            (arr, "u", "array"),
+            (arr, "u", "1-D arrays only"),
             (f32v, "u", "Float32"),
             (sp, "k", "structural"),
         ] {
@@ -337,5 +491,59 @@ mod tests {
                 other => panic!("{what}: {other:?}"),
             }
         }
+    }
+
+    #[test]
+    fn array_elements_are_scalars_of_the_view() {
+        use model_description::builder::Template;
+        const fn t(name: &'static str, first_vr: u32, copy: usize) -> Template {
+            Template {
+                name,
+                description: "x",
+                first_vr,
+                copy,
+            }
+        }
+        static COPIES: &[VarDef] = &[
+            VarDef::input("u_1", 11, VarType::real(None, Some(1.5))).copy_of(t("u", 11, 1)),
+            VarDef::output("y_1", 12, VarType::real(None, None))
+                .depends_on(&[11])
+                .copy_of(t("y", 12, 1)),
+            VarDef::input("u_2", 21, VarType::real(None, Some(-3.0))).copy_of(t("u", 11, 2)),
+            VarDef::output("y_2", 22, VarType::real(None, None))
+                .depends_on(&[21])
+                .copy_of(t("y", 12, 2)),
+        ];
+        let md3 = fmi3::build_arrays(&ModelInfo::new("M", "M"), COPIES).unwrap();
+        let (view, el) = fmi2_view(&md3).unwrap();
+        let vars: Vec<_> = view
+            .variables()
+            .iter()
+            .map(|v| {
+                let start = match &v.ty {
+                    VariableType::Real(r) => r.start,
+                    _ => None,
+                };
+                (v.name.as_str(), v.value_reference, start)
+            })
+            .collect();
+        assert_eq!(
+            vars,
+            [
+                ("time", fmi3::TIME_VALUE_REFERENCE, None),
+                ("u[1]", 11, Some(1.5)),
+                ("u[2]", ELEMENT_VR_BASE, Some(-3.0)),
+                ("y[1]", 12, None),
+                ("y[2]", ELEMENT_VR_BASE + 1, None),
+            ]
+        );
+        assert_eq!(el.of[&ELEMENT_VR_BASE], (11, 1));
+        assert_eq!(el.of[&12], (12, 0));
+        assert_eq!(el.len[&11], 2);
+        // each element an output, depending on the whole array u (dependencies are on arrays)
+        let outs = &view.model_structure.outputs.unknowns;
+        assert_eq!(outs.len(), 2);
+        assert_eq!((outs[0].index, outs[1].index), (4, 5));
+        assert_eq!(outs[1].dependencies, Some(vec![2, 3]));
     }
 }

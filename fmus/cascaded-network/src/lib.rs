@@ -78,8 +78,10 @@ pub fn variables_cs(d: &NetworkDefaults) -> Vec<model_description::builder::VarD
 }
 
 /// The FMI 3.0 model description from the same table (`fmu_common::describe_fmi3`): the
-/// variables of [`model_description`] with their value references, plus the independent
-/// variable `time`; its `instantiationToken` is [`model_description`]'s GUID.
+/// variables of [`model_description`], each per-DG template (`V_ref_1` … `V_ref_n`) as one
+/// array (`V_ref`, at `V_ref_1`'s value reference, sized by the constant `n`), plus the
+/// independent variable `time`; its `instantiationToken` hashes [`model_description`]'s GUID
+/// with the arrays (`docs/design.md` §6.11).
 pub fn model_description_fmi3(d: &NetworkDefaults) -> Result<fmi3::ModelDescription, String> {
     fmu_common::describe_fmi3::<CascadedNetworkFmu>(model_info(), &variables_cs(d))
 }
@@ -91,8 +93,9 @@ pub fn model_description_me(d: &NetworkDefaults) -> Result<FmiModelDescription, 
     fmu_common::describe::<CascadedNetworkFmu>(me_model_info(), &me::variables_me(d)?)
 }
 
-/// The FMI 3.0 Model Exchange description from the same table; its `instantiationToken` is
-/// [`model_description_me`]'s GUID.
+/// The FMI 3.0 Model Exchange description from the same table, the per-DG variables as arrays
+/// as in [`model_description_fmi3`]; its `instantiationToken` hashes [`model_description_me`]'s
+/// GUID with the arrays.
 pub fn model_description_me_fmi3(d: &NetworkDefaults) -> Result<fmi3::ModelDescription, String> {
     fmu_common::describe_fmi3::<CascadedNetworkFmu>(me_model_info(), &me::variables_me(d)?)
 }

@@ -276,6 +276,19 @@ impl Fmi2Model for CascadedNetworkFmu {
         }))
     }
 
+    /// The FMI 3.0 descriptions' tokens: the per-DG variables are arrays there, which the
+    /// token hashes in (`model_description::fmi3::arrays::token`).
+    fn expected_token_for(
+        kind: Kind,
+        resource_dir: Option<&Path>,
+    ) -> Result<Cow<'static, str>, String> {
+        let d = fmu_common::read_defaults::<NetworkDefaults>(resource_dir)?.1;
+        Ok(Cow::Owned(match kind {
+            Kind::CoSimulation => crate::model_description_fmi3(&d)?.instantiation_token,
+            Kind::ModelExchange => crate::model_description_me_fmi3(&d)?.instantiation_token,
+        }))
+    }
+
     fn instantiate(args: &InstantiateArgs<'_>, _log: &Logger) -> Result<Self, String> {
         let (_, d) = fmu_common::read_defaults::<NetworkDefaults>(args.resource_dir)?;
         let n = Dg::count_in(&d);

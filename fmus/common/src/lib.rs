@@ -73,6 +73,7 @@ pub fn variable_info(d: &VarDef) -> VariableInfo {
     };
     let mut v = VariableInfo::new(d.name, d.vr, base_type, d.causality, d.variability);
     v.initial = d.initial;
+    v.fmi3_array = d.template.map(|t| t.first_vr);
     v
 }
 
@@ -147,25 +148,49 @@ pub fn describe<M: Fmi2Model>(
 }
 
 /// The FMI 3.0 model description of `M` from the same table as [`describe`]'s FMI 2.0 one
-/// (`model_description::fmi3::build`): the same variables, names and value references, the
-/// independent variable `time` at `fmi3::TIME_VALUE_REFERENCE`, and the FMI 2.0 GUID as its
-/// `instantiationToken`. The capability flags are those of the FMI 2.0 layer for `M`, under
+/// (`model_description::fmi3::build_arrays`): the same variables, names and value references,
+/// the independent variable `time` at `fmi3::TIME_VALUE_REFERENCE`, the copies of each row
+/// template as one array sized by the constant `n` (`fmi3::arrays`), and as its
+/// `instantiationToken` the FMI 2.0 GUID (no templates) or the hash of the GUID and the arrays. The capability flags are those of the FMI 2.0 layer for `M`, under
 /// their FMI 3.0 names: an FMI 3.0 layer for `M` must implement what they claim.
 pub fn describe_fmi3<M: Fmi2Model>(
     base: ModelInfo,
     vars: &[VarDef],
 ) -> Result<fmi3::ModelDescription, String> {
-    fmi3::build(&model_info::<M>(base), vars).map_err(|e| e.to_string())
+    fmi3::build_arrays(&model_info::<M>(base), vars).map_err(|e| e.to_string())
 }
 
 /// Whether the FMI 3.0 description `md3` holds the table `vars` as the FMI 2.0 one `md2`
-/// does (the check of "one table, two descriptions", for the FMUs' tests): the token is the
-/// GUID; the first variable is the independent `time` at `fmi3::TIME_VALUE_REFERENCE`; then
-/// each row in table order with its name, value reference, description, causality,
-/// variability, initial, type (Real as Float64, Integer as Int32), unit, min, max and start;
-/// nothing else; and the same outputs and initial unknowns, by value reference. `Err` names
-/// the first difference.
+/// does (the check of "one table, two descriptions", for the FMUs' tests): its scalar form
+/// ([`fmi3::from_fmi2`] of `md2`) matches the table ([`fmi3_scalars_match_table`]), and `md3`
+/// is that form with the copies of each row template as one array ([`fmi3::arrays::apply`]
+/// with the table's [`fmi3::arrays::groups`]; for a table without templates, the scalar form
+/// itself). `Err` names the first difference.
 pub fn fmi3_matches_table(
+    vars: &[VarDef],
+    md2: &FmiModelDescription,
+    md3: &fmi3::ModelDescription,
+) -> Result<(), String> {
+    let scalars = fmi3::from_fmi2(md2).map_err(|e| e.to_string())?;
+    fmi3_scalars_match_table(vars, md2, &scalars)?;
+    let groups = fmi3::arrays::groups(vars).map_err(|e| e.to_string())?;
+    let arrays = fmi3::arrays::apply(scalars, &groups).map_err(|e| e.to_string())?;
+    if &arrays != md3 {
+        return Err(format!(
+            "the FMI 3.0 description is not the array form of the table's ({} arrays)",
+            groups.len()
+        ));
+    }
+    Ok(())
+}
+
+/// Whether the scalar FMI 3.0 description `md3` holds the table `vars` as the FMI 2.0 one
+/// `md2` does: the token is the GUID; the first variable is the independent `time` at
+/// `fmi3::TIME_VALUE_REFERENCE`; then each row in table order with its name, value reference,
+/// description, causality, variability, initial, type (Real as Float64, Integer as Int32),
+/// unit, min, max and start; nothing else; and the same outputs and initial unknowns, by value
+/// reference. `Err` names the first difference.
+pub fn fmi3_scalars_match_table(
     vars: &[VarDef],
     md2: &FmiModelDescription,
     md3: &fmi3::ModelDescription,

@@ -190,22 +190,33 @@ impl Instance {
         let mut out = vec![0.0; unknowns.len()];
         if let Some(api) = self.api3() {
             self.check_len("fmi3GetDirectionalDerivative", knowns.len(), dv_known.len())?;
+            // FMI 3.0 seeds and sensitivities are per element: whole arrays of the view's
+            // elements, the seed 0 on the elements not named.
+            let (u, k) = (self.gathered(unknowns), self.gathered(knowns));
+            let mut seed = vec![0.0; k.total];
+            for (x, p) in dv_known.iter().zip(&k.pos) {
+                seed[*p] += *x;
+            }
+            let mut sens = vec![0.0; u.total];
             self.call3("fmi3GetDirectionalDerivative", api, |api, c| {
                 // SAFETY: every array has the length passed with it and outlives the call.
                 unsafe {
                     (api.fmi3GetDirectionalDerivative)(
                         c,
-                        unknowns.as_ptr(),
-                        unknowns.len(),
-                        knowns.as_ptr(),
-                        knowns.len(),
-                        dv_known.as_ptr(),
-                        dv_known.len(),
-                        out.as_mut_ptr(),
-                        out.len(),
+                        u.call.as_ptr(),
+                        u.call.len(),
+                        k.call.as_ptr(),
+                        k.call.len(),
+                        seed.as_ptr(),
+                        seed.len(),
+                        sens.as_mut_ptr(),
+                        sens.len(),
                     )
                 }
             })?;
+            for (o, p) in out.iter_mut().zip(&u.pos) {
+                *o = sens[*p];
+            }
             return Ok(out);
         }
         self.check_len("fmi2GetDirectionalDerivative", knowns.len(), dv_known.len())?;

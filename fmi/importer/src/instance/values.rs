@@ -1,8 +1,10 @@
 //! `fmi2Get{Real,Integer,Boolean,String}` and `fmi2Set*`, or FMI 3.0's
-//! `fmi3Get/Set{Float64,Int32,Boolean,String}` (`nValues = nValueReferences`: scalars): arrays
-//! checked for equal length, booleans converted to and from `fmi2Boolean` (C `int`) or
+//! `fmi3Get/Set{Float64,Int32,Boolean,String}`: arrays checked for equal length; FMI 3.0
+//! array elements of the view (`crate::view::Elements`) gathered into whole arrays, one call
+//! with `nValues` the sum of the sizes (Float64 and Int32); booleans converted to and from `fmi2Boolean` (C `int`) or
 //! `fmi3Boolean` (one byte), strings copied in and out.
 
+use std::collections::HashMap;
 use std::ffi::{CStr, CString};
 use std::ptr;
 
@@ -15,7 +17,106 @@ use crate::error::FmiError;
 use crate::ffi::{Boolean, FmiString, FMI2_FALSE};
 use crate::ffi3::FMI3_FALSE;
 
+/// FMI 3.0 with arrays: the value references of one call for view value references `vrs`
+/// (each array once and whole, in the order of first mention; scalars as they are), the
+/// position of each of `vrs` in that call's values, and their number (FMI 3.0's `nValues`).
+pub(super) struct Gathered {
+    pub(super) call: Vec<u32>,
+    pub(super) pos: Vec<usize>,
+    pub(super) total: usize,
+}
+
 impl Instance {
+    /// `None` unless `vrs` names an array element of the view (`crate::view::Elements`).
+    fn gather(&self, vrs: &[u32]) -> Option<Gathered> {
+        let el = &self.fmu.inner.elements;
+        if el.of.is_empty() || !vrs.iter().any(|v| el.of.contains_key(v)) {
+            return None;
+        }
+        let mut call = Vec::new();
+        let mut start: HashMap<u32, usize> = HashMap::new();
+        let mut total = 0;
+        let pos = vrs
+            .iter()
+            .map(|vr| {
+                let (a, i) = el.of.get(vr).copied().unwrap_or((*vr, 0));
+                let s = *start.entry(a).or_insert_with(|| {
+                    call.push(a);
+                    let s = total;
+                    total += el.len.get(&a).copied().unwrap_or(1);
+                    s
+                });
+                s + i
+            })
+            .collect();
+        Some(Gathered { call, pos, total })
+    }
+
+    /// [`Instance::gather`], or `vrs` as they are (scalars).
+    pub(super) fn gathered(&self, vrs: &[u32]) -> Gathered {
+        self.gather(vrs).unwrap_or_else(|| Gathered {
+            call: vrs.to_vec(),
+            pos: (0..vrs.len()).collect(),
+            total: vrs.len(),
+        })
+    }
+
+    /// An FMI 3.0 get through `raw` (value references, values), whole arrays gathered into
+    /// the one call.
+    fn get3<T: Copy + Default>(
+        &self,
+        vrs: &[u32],
+        out: &mut [T],
+        raw: impl Fn(&[u32], &mut [T]) -> Result<Status, FmiError>,
+    ) -> Result<Status, FmiError> {
+        let Some(g) = self.gather(vrs) else {
+            return raw(vrs, out);
+        };
+        let mut buf = vec![T::default(); g.total];
+        let status = raw(&g.call, &mut buf)?;
+        for (o, p) in out.iter_mut().zip(&g.pos) {
+            *o = buf[*p];
+        }
+        Ok(status)
+    }
+
+    /// An FMI 3.0 set through `raw`, whole arrays in the one call: an array of which `vrs`
+    /// names only some elements is read first (`get`), so that the others keep their values.
+    fn set3<T: Copy + Default>(
+        &self,
+        vrs: &[u32],
+        values: &[T],
+        get: impl Fn(&[u32], &mut [T]) -> Result<Status, FmiError>,
+        raw: impl Fn(&[u32], &[T]) -> Result<Status, FmiError>,
+    ) -> Result<Status, FmiError> {
+        let Some(g) = self.gather(vrs) else {
+            return raw(vrs, values);
+        };
+        let mut buf = vec![T::default(); g.total];
+        let mut covered = g.pos.clone();
+        covered.sort_unstable();
+        covered.dedup();
+        if covered.len() < g.total {
+            let el = &self.fmu.inner.elements;
+            // the current values, read element by element through the view
+            let mut view_vrs = Vec::with_capacity(g.total);
+            for a in &g.call {
+                let n = el.len.get(a).copied().unwrap_or(1);
+                view_vrs.extend((0..n).map(|i| {
+                    el.of
+                        .iter()
+                        .find(|(_, &(x, j))| x == *a && j == i)
+                        .map_or(*a, |(v, _)| *v)
+                }));
+            }
+            get(&view_vrs, &mut buf)?;
+        }
+        for (v, p) in values.iter().zip(&g.pos) {
+            buf[*p] = *v;
+        }
+        raw(&g.call, &buf)
+    }
+
     /// `fmi2GetReal` / `fmi3GetFloat64`.
     pub fn get_real(&self, vrs: &[u32]) -> Result<Vec<f64>, FmiError> {
         let mut out = vec![0.0; vrs.len()];
@@ -27,11 +128,19 @@ impl Instance {
     pub fn get_real_into(&self, vrs: &[u32], out: &mut [f64]) -> Result<Status, FmiError> {
         if let Some(api) = self.api3() {
             self.check_len("fmi3GetFloat64", vrs.len(), out.len())?;
-            return self.call3("fmi3GetFloat64", api, |api, c| {
-                // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
-                unsafe {
-                    (api.fmi3GetFloat64)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
-                }
+            return self.get3(vrs, out, |vrs, out| {
+                self.call3("fmi3GetFloat64", api, |api, c| {
+                    // SAFETY: the arrays have the lengths passed and outlive the call.
+                    unsafe {
+                        (api.fmi3GetFloat64)(
+                            c,
+                            vrs.as_ptr(),
+                            vrs.len(),
+                            out.as_mut_ptr(),
+                            out.len(),
+                        )
+                    }
+                })
             });
         }
         self.check_len("fmi2GetReal", vrs.len(), out.len())?;
@@ -45,12 +154,25 @@ impl Instance {
     pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> Result<Status, FmiError> {
         if let Some(api) = self.api3() {
             self.check_len("fmi3SetFloat64", vrs.len(), values.len())?;
-            return self.call3("fmi3SetFloat64", api, |api, c| {
-                // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
-                unsafe {
-                    (api.fmi3SetFloat64)(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
-                }
-            });
+            return self.set3(
+                vrs,
+                values,
+                |vrs, out| self.get_real_into(vrs, out),
+                |vrs, values| {
+                    self.call3("fmi3SetFloat64", api, |api, c| {
+                        // SAFETY: the arrays have the lengths passed and outlive the call.
+                        unsafe {
+                            (api.fmi3SetFloat64)(
+                                c,
+                                vrs.as_ptr(),
+                                vrs.len(),
+                                values.as_ptr(),
+                                values.len(),
+                            )
+                        }
+                    })
+                },
+            );
         }
         self.check_len("fmi2SetReal", vrs.len(), values.len())?;
         self.call("fmi2SetReal", |api, c| {
@@ -70,11 +192,13 @@ impl Instance {
     pub fn get_integer_into(&self, vrs: &[u32], out: &mut [i32]) -> Result<Status, FmiError> {
         if let Some(api) = self.api3() {
             self.check_len("fmi3GetInt32", vrs.len(), out.len())?;
-            return self.call3("fmi3GetInt32", api, |api, c| {
-                // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
-                unsafe {
-                    (api.fmi3GetInt32)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
-                }
+            return self.get3(vrs, out, |vrs, out| {
+                self.call3("fmi3GetInt32", api, |api, c| {
+                    // SAFETY: the arrays have the lengths passed and outlive the call.
+                    unsafe {
+                        (api.fmi3GetInt32)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
+                    }
+                })
             });
         }
         self.check_len("fmi2GetInteger", vrs.len(), out.len())?;
@@ -88,12 +212,25 @@ impl Instance {
     pub fn set_integer(&self, vrs: &[u32], values: &[i32]) -> Result<Status, FmiError> {
         if let Some(api) = self.api3() {
             self.check_len("fmi3SetInt32", vrs.len(), values.len())?;
-            return self.call3("fmi3SetInt32", api, |api, c| {
-                // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
-                unsafe {
-                    (api.fmi3SetInt32)(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
-                }
-            });
+            return self.set3(
+                vrs,
+                values,
+                |vrs, out| self.get_integer_into(vrs, out),
+                |vrs, values| {
+                    self.call3("fmi3SetInt32", api, |api, c| {
+                        // SAFETY: the arrays have the lengths passed and outlive the call.
+                        unsafe {
+                            (api.fmi3SetInt32)(
+                                c,
+                                vrs.as_ptr(),
+                                vrs.len(),
+                                values.as_ptr(),
+                                values.len(),
+                            )
+                        }
+                    })
+                },
+            );
         }
         self.check_len("fmi2SetInteger", vrs.len(), values.len())?;
         self.call("fmi2SetInteger", |api, c| {

@@ -76,11 +76,54 @@ fn inputs(d: &NetworkDefaults) -> Vec<u32> {
     v
 }
 
+/// An instance whose value calls take the table's (FMI 2.0) value references: each is
+/// translated by name to the opened FMU's (in FMI 3.0, the element `X[k]` of array `X` that
+/// our importer's view offers for `X_k`, gathered by the importer into whole arrays).
+struct Net {
+    inst: Instance,
+    map: std::collections::HashMap<u32, u32>,
+}
+
+impl std::ops::Deref for Net {
+    type Target = Instance;
+    fn deref(&self) -> &Instance {
+        &self.inst
+    }
+}
+
+impl Net {
+    fn tr(&self, vrs: &[u32]) -> Vec<u32> {
+        vrs.iter().map(|v| self.map[v]).collect()
+    }
+    fn get_real(&self, vrs: &[u32]) -> Result<Vec<f64>, importer::FmiError> {
+        self.inst.get_real(&self.tr(vrs))
+    }
+    fn set_real(&self, vrs: &[u32], x: &[f64]) -> Result<importer::Status, importer::FmiError> {
+        self.inst.set_real(&self.tr(vrs), x)
+    }
+    fn get_directional_derivative(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+    ) -> Result<Vec<f64>, importer::FmiError> {
+        self.inst
+            .get_directional_derivative(&self.tr(unknowns), &self.tr(knowns), seed)
+    }
+}
+
 /// An initialised instance at an operating point away from the start values: unequal
 /// amplitudes, phases and frequencies, an R-L load; EMT with sinusoidal `v_ref_k`, stepped
 /// for 20 ms so that the state is away from rest.
-fn instance(fmu: &Fmu, d: &NetworkDefaults, fidelity: i32) -> Instance {
-    let inst = fmu.instantiate("dd", false, false).unwrap();
+fn instance(fmu: &Fmu, d: &NetworkDefaults, fidelity: i32) -> Net {
+    let map = cascaded_network::variables(d)
+        .iter()
+        .map(|v| (v.vr, fmu.vr(v.name).unwrap().value_reference))
+        .collect();
+    let inst = Net {
+        inst: fmu.instantiate("dd", false, false).unwrap(),
+        map,
+    };
     inst.set_integer(&[vr::FIDELITY], &[fidelity]).unwrap();
     inst.setup_experiment(None, 0.0, None).unwrap();
     inst.enter_initialization_mode().unwrap();

@@ -121,11 +121,14 @@ impl State3 {
     }
 }
 
-/// One variable of the FMI 3.0 description (the FMUs' are scalars).
+/// One variable of the FMI 3.0 description: a scalar, or a 1-D array (CascadedNetwork's
+/// per-DG variables) of `len` elements.
 #[derive(Clone, Debug)]
 pub struct Var3 {
     pub name: String,
     pub vr: u32,
+    /// The number of elements (1 for a scalar).
+    pub len: usize,
     pub base: Base3,
     pub causality: Causality,
     pub variability: Variability,
@@ -210,8 +213,45 @@ impl Target3 {
             .co_simulation
             .clone()
             .ok_or_else(|| format!("{}: not a Co-Simulation FMU", path.display()))?;
+        // The UInt64 constants that size arrays (`n`): read for the sizes, not exercised.
+        let size_vrs: Vec<u32> = md
+            .variables()
+            .iter()
+            .flat_map(|v| v.dimensions.iter().filter_map(|d| d.value_reference))
+            .collect();
+        let size_of = |d: &md3::Dimension| -> Option<usize> {
+            match (d.start, d.value_reference) {
+                (Some(n), _) => usize::try_from(n).ok(),
+                (None, Some(vr)) => match &md.variable(vr)?.ty {
+                    VariableType::UInt64(x) => usize::try_from(*x.start.first()?).ok(),
+                    _ => None,
+                },
+                _ => None,
+            }
+        };
         let mut vars = Vec::new();
         for v in md.variables() {
+            if size_vrs.contains(&v.value_reference) && matches!(v.ty, VariableType::UInt64(_)) {
+                continue;
+            }
+            let len = match v.dimensions.as_slice() {
+                [] => 1,
+                [d] => size_of(d).ok_or_else(|| {
+                    format!(
+                        "{}: the size of array {} is unknown",
+                        path.display(),
+                        v.name
+                    )
+                })?,
+                _ => {
+                    return Err(format!(
+                        "{}: variable {} has {} dimensions; the suite exercises 1-D arrays",
+                        path.display(),
+                        v.name,
+                        v.dimensions.len()
+                    ))
+                }
+            };
             let (base, start, int_range) = match &v.ty {
                 VariableType::Float64(x) => (
                     Base3::Float64,
@@ -245,6 +285,7 @@ impl Target3 {
             vars.push(Var3 {
                 name: v.name.clone(),
                 vr: v.value_reference,
+                len,
                 base,
                 causality: v.effective_causality(),
                 variability: v.effective_variability(),
@@ -820,10 +861,39 @@ impl<'t> Inst3<'t> {
     }
 
     // ----- values ----------------------------------------------------------------------------
+    //
+    // `get_*` return every element (an array's all, FMI 3.0's nValues); `set_*` take either
+    // every element or one value per value reference, which is then set on each element of
+    // an array ([`Inst3::per_element`]).
+
+    /// The number of elements `vrs` address (an unknown value reference counts 1).
+    pub fn elements(&self, vrs: &[u32]) -> usize {
+        vrs.iter()
+            .map(|vr| {
+                self.t
+                    .vars
+                    .iter()
+                    .find(|v| v.vr == *vr)
+                    .map_or(1, |v| v.len)
+            })
+            .sum()
+    }
+
+    /// `values` per element: as given if there is one per element, else (one per value
+    /// reference) each repeated over its variable's elements.
+    pub fn per_element<T: Clone>(&self, vrs: &[u32], values: &[T]) -> Vec<T> {
+        if values.len() != vrs.len() || self.elements(vrs) == vrs.len() {
+            return values.to_vec();
+        }
+        vrs.iter()
+            .zip(values)
+            .flat_map(|(vr, x)| std::iter::repeat_n(x.clone(), self.elements(&[*vr])))
+            .collect()
+    }
 
     pub fn get_f64(&self, vrs: &[u32]) -> (i32, Vec<f64>) {
-        let mut out = vec![0.0; vrs.len()];
-        // SAFETY: both arrays hold `vrs.len()` elements.
+        let mut out = vec![0.0; self.elements(vrs)];
+        // SAFETY: `vrs` and `out` hold the lengths passed.
         let s = unsafe {
             (self.t.api.fmi3GetFloat64)(
                 self.c,
@@ -837,6 +907,7 @@ impl<'t> Inst3<'t> {
     }
 
     pub fn set_f64(&self, vrs: &[u32], values: &[f64]) -> i32 {
+        let values = &self.per_element(vrs, values)[..];
         // SAFETY: the arrays hold the lengths passed.
         unsafe {
             (self.t.api.fmi3SetFloat64)(
@@ -850,8 +921,8 @@ impl<'t> Inst3<'t> {
     }
 
     pub fn get_i32(&self, vrs: &[u32]) -> (i32, Vec<i32>) {
-        let mut out = vec![0; vrs.len()];
-        // SAFETY: both arrays hold `vrs.len()` elements.
+        let mut out = vec![0; self.elements(vrs)];
+        // SAFETY: `vrs` and `out` hold the lengths passed.
         let s = unsafe {
             (self.t.api.fmi3GetInt32)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
         };
@@ -859,6 +930,7 @@ impl<'t> Inst3<'t> {
     }
 
     pub fn set_i32(&self, vrs: &[u32], values: &[i32]) -> i32 {
+        let values = &self.per_element(vrs, values)[..];
         // SAFETY: the arrays hold the lengths passed.
         unsafe {
             (self.t.api.fmi3SetInt32)(
@@ -872,8 +944,8 @@ impl<'t> Inst3<'t> {
     }
 
     pub fn get_bool(&self, vrs: &[u32]) -> (i32, Vec<u8>) {
-        let mut out = vec![0xAAu8; vrs.len()];
-        // SAFETY: both arrays hold `vrs.len()` elements.
+        let mut out = vec![0xAAu8; self.elements(vrs)];
+        // SAFETY: `vrs` and `out` hold the lengths passed.
         let s = unsafe {
             (self.t.api.fmi3GetBoolean)(
                 self.c,
@@ -887,6 +959,7 @@ impl<'t> Inst3<'t> {
     }
 
     pub fn set_bool(&self, vrs: &[u32], values: &[u8]) -> i32 {
+        let values = &self.per_element(vrs, values)[..];
         // SAFETY: the arrays hold the lengths passed.
         unsafe {
             (self.t.api.fmi3SetBoolean)(
@@ -901,8 +974,8 @@ impl<'t> Inst3<'t> {
 
     /// The strings copied out at once (`None` for a NULL one).
     pub fn get_string(&self, vrs: &[u32]) -> (i32, Vec<Option<String>>) {
-        let mut out: Vec<*const c_char> = vec![ptr::null(); vrs.len()];
-        // SAFETY: both arrays hold `vrs.len()` elements.
+        let mut out: Vec<*const c_char> = vec![ptr::null(); self.elements(vrs)];
+        // SAFETY: `vrs` and `out` hold the lengths passed.
         let s = unsafe {
             (self.t.api.fmi3GetString)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
         };
@@ -914,6 +987,7 @@ impl<'t> Inst3<'t> {
     }
 
     pub fn set_string(&self, vrs: &[u32], values: &[&str]) -> i32 {
+        let values = &self.per_element(vrs, values)[..];
         let owned: Vec<CString> = values
             .iter()
             .map(|v| CString::new(*v).expect("no NUL in the suite's strings"))
@@ -1073,6 +1147,7 @@ mod tests {
         let var = |c, v, i| Var3 {
             name: "x".into(),
             vr: 0,
+            len: 1,
             base: Base3::Float64,
             causality: c,
             variability: v,

@@ -98,6 +98,28 @@ type Fmi2Run = (
     Box<fmu_test_support::LogCapture>,
 );
 
+/// The GUID for `fmi2Instantiate` of the same binary: the token, unless the FMI 3.0
+/// description has arrays, whose grouping the token hashes in (`docs/design.md` §6.11); then
+/// the FMI 2.0 GUID that every serialised FMU state carries in both interfaces (one state
+/// format, §6.12): after the 8-byte magic, the u32 version and the u64 size, a u32 length
+/// and the GUID.
+fn fmi2_guid(t: &Target3) -> Result<String, String> {
+    if t.vars.iter().all(|v| v.len == 1) {
+        return Ok(t.token.clone());
+    }
+    let i = Inst3::new(t, "guid")?;
+    super::drive(&i, super::super::harness::State3::StepMode)?;
+    let bytes = serialized_now(&i)?;
+    let len = bytes
+        .get(20..24)
+        .map(|b| u32::from_le_bytes(b.try_into().expect("4 bytes")) as usize)
+        .ok_or("a serialised state shorter than its header")?;
+    let guid = bytes
+        .get(24..24 + len)
+        .ok_or("a serialised state shorter than its GUID")?;
+    String::from_utf8(guid.to_vec()).map_err(|e| e.to_string())
+}
+
 /// An FMI 2.0 instance of the same binary, stepped `n` times from 0 with the start values;
 /// its serialised state (and the instance, to be freed with `fmi2FreeInstance`).
 fn fmi2_run(t: &Target3, f: &Fmi2, n: usize) -> Result<Fmi2Run, String> {
@@ -110,7 +132,7 @@ fn fmi2_run(t: &Target3, f: &Fmi2, n: usize) -> Result<Fmi2Run, String> {
         component_environment: log.env(),
     });
     let name = CString::new("fmi2-side").map_err(|e| e.to_string())?;
-    let guid = t.token_c();
+    let guid = CString::new(fmi2_guid(t)?).map_err(|e| e.to_string())?;
     let dir = t.resource_path.trim_end_matches('/');
     let uri =
         CString::new(importer::file_uri(std::path::Path::new(dir))).map_err(|e| e.to_string())?;

@@ -113,6 +113,11 @@ pub fn outputs_finite(inst: &Inst3, after: &str) -> Result<(), String> {
     let vrs: Vec<u32> = outs.iter().map(|v| v.vr).collect();
     let (s, x) = inst.get_f64(&vrs);
     inst.ok("fmi3GetFloat64(outputs)", s)?;
+    // every element (an array output has n)
+    ensure!(
+        x.iter().all(|x| x.is_finite()),
+        "an output element is not finite after {after} returned success: {x:?}"
+    );
     for (v, x) in outs.iter().zip(&x) {
         ensure!(
             x.is_finite(),

@@ -3,7 +3,7 @@
 //! independent variable `time`, `fmi3Boolean` bytes, and overlapping arrays.
 //!
 //! FMI 3.0: `nValues` is the number of values in `values[]`, the sum of the sizes of the
-//! variables (every variable of these FMUs is a scalar, so `nValues = nValueReferences`);
+//! variables (DgController's are scalars; CascadedNetwork's per-DG variables are arrays of n);
 //! anything else is an illegal argument, `fmi3Error`. `fmi3Boolean` is C's `bool`: an importer
 //! writing a byte other than 0 or 1 is wrong but common, and the FMU should read it as true
 //! (never as undefined behaviour) and write only 0 and 1. The independent variable is read
@@ -79,7 +79,76 @@ fn func(base: Base3, get: bool) -> String {
     format!("fmi3{}{}", if get { "Get" } else { "Set" }, base.name())
 }
 
+/// `nValues` on an array value reference (CascadedNetwork's per-DG variables): FMI 3.0
+/// counts elements, so the array's size is accepted and anything else (one per value
+/// reference, one less, one more) is fmi3Error with a message, a refused set changing nothing.
+fn array_cases(t: &Target3, v: &mut Vec<Case3>) {
+    for base in [Base3::Float64, Base3::Int32] {
+        let Some(arr) = t.vars.iter().find(|x| x.base == base && x.len > 1) else {
+            continue;
+        };
+        let (vr, len, name) = (arr.vr, arr.len, arr.name.clone());
+        for get in [true, false] {
+            let f = func(base, get);
+            // a set needs an array that may be set in Step Mode
+            let target = if get {
+                Some((vr, name.clone()))
+            } else {
+                t.vars
+                    .iter()
+                    .find(|x| x.base == base && x.len > 1 && x.causality == Causality::Input)
+                    .map(|x| (x.vr, x.name.clone()))
+            };
+            let Some((vr, name)) = target else { continue };
+            for (label, n_values, ok) in [
+                ("its-size", len, true),
+                ("one-per-value-reference", 1, false),
+                ("one-less", len - 1, false),
+                ("one-more", len + 1, false),
+            ] {
+                let f = f.clone();
+                let name = name.clone();
+                v.push(case(
+                    format!("args/{f}/array-nValues-{label}"),
+                    format!(
+                        "array {name} of {len} elements, nValues = {n_values}: {}",
+                        if ok {
+                            "fmi3OK"
+                        } else {
+                            "fmi3Error with a message; a set changes nothing"
+                        }
+                    ),
+                    move |cx| {
+                        let i = Inst3::new(cx.t, "array")?;
+                        drive(&i, State3::StepMode)?;
+                        // read with the array's own type (another type's get is an fmi3Error)
+                        let read = |i: &Inst3| match base {
+                            Base3::Int32 => format!("{:?}", i.get_i32(&[vr])),
+                            _ => format!("{:?}", i.get_f64(&[vr])),
+                        };
+                        let before = read(&i);
+                        let s = raw_call(&i, base, get, Some(&[vr]), 1, n_values, false);
+                        let what = format!("{f}({name}, nValues {n_values})");
+                        if ok {
+                            i.ok(&what, s)?;
+                        } else {
+                            i.expect(&what, s, &[ERROR])?;
+                            let after = read(&i);
+                            ensure!(
+                                before == after,
+                                "{what} returned fmi3Error but changed the array"
+                            );
+                        }
+                        Ok(())
+                    },
+                ));
+            }
+        }
+    }
+}
+
 pub fn cases(t: &Target3, v: &mut Vec<Case3>) {
+    array_cases(t, v);
     for base in Base3::ALL {
         for get in [true, false] {
             let f = func(base, get);
@@ -91,7 +160,7 @@ pub fn cases(t: &Target3, v: &mut Vec<Case3>) {
                 let f = f.clone();
                 v.push(case(
                     format!("args/{f}/{label}"),
-                    format!("nValueReferences = {nvr}, nValues = {n_values}: every variable is a scalar, so fmi3Error with a message"),
+                    format!("nValueReferences = {nvr}, nValues = {n_values}: no variable has that many elements (a scalar one, an array n), so fmi3Error with a message"),
                     move |cx| {
                         let i = Inst3::new(cx.t, "nvalues")?;
                         drive(&i, State3::StepMode)?;
