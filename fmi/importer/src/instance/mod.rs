@@ -16,7 +16,8 @@
 //!   start and stop time, and [`Instance::enter_initialization_mode`] passes them to
 //!   `fmi3EnterInitializationMode` (default: no tolerance, start 0, no stop time);
 //! - Real, Integer, Boolean and String are FMI 3.0's Float64, Int32, Boolean (one byte) and
-//!   String, with `nValues = nValueReferences`;
+//!   String, with `nValues` the number of elements (the view's array elements gathered into
+//!   whole arrays, `crate::view`);
 //! - `fmi3DoStep`'s out-arguments are kept ([`Instance::last_step_outcome`]); an early return
 //!   (which the importer does not allow) is an error;
 //! - the FMI 2.0-only functions (`fmi2GetStatus` and the other status inquiries,
