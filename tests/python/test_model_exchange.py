@@ -158,32 +158,86 @@ def case1_network_run(fmu_dir, paper_config):
     return dt, steps, ins, outs, u, y
 
 
+def array_input_class():
+    """fmpy 0.3.32's simulate_fmu input (`fmpy.simulation.Input`) stacks every continuous
+    Float64 input signal into one table (`np.stack`), which fails ("all input arrays must have
+    the same shape") for the FMI 3.0 network's array inputs `v_ref` and `omega` (3 elements)
+    beside the scalars `R_load` and `L_load` (docs/design.md §13.8). This subclass gives
+    fmpy's own class the scalars and adds the arrays as a second group of the same kind, which
+    fmpy's `apply` then sets with one `fmi3SetFloat64` (nValues = the elements)."""
+    from ctypes import c_int, c_uint32
+
+    from fmpy import fmi3, simulation
+
+    class ArrayInput(simulation.Input):
+        def __init__(self, fmu, md, signals, set_input_derivatives=False):
+            import contextlib
+            import io
+
+            names = signals.dtype.names
+            scalars = [n for n in names if signals[n][0].size == 1]
+            arrays = [v for v in md.modelVariables if v.causality == "input"
+                      and v.name in names and signals[v.name][0].size > 1]
+            # fmpy warns of every input without a signal; the arrays have theirs below.
+            said = io.StringIO()
+            with contextlib.redirect_stdout(said):
+                super().__init__(fmu, md, signals[scalars], set_input_derivatives)
+            for line in said.getvalue().splitlines():
+                if not any(f'"{v.name}"' in line for v in arrays):
+                    print(line)
+            if not arrays:
+                return
+            vrs = [v.valueReference for v in arrays]
+            size = sum(signals[v.name][0].size for v in arrays)
+            info = type(self.continuous[0])
+            self.continuous.append(info(
+                vrs=(c_uint32 * len(vrs))(*vrs),
+                values=(fmi3.fmi3Float64 * size)(),
+                order=(c_int * len(vrs))(*([1] * len(vrs))),
+                derivatives=(fmi3.fmi3Float64 * 9)(),
+                table=np.asarray(np.stack([signals[v.name] for v in arrays]),
+                                 dtype=fmi3.fmi3Float64),
+                setter=fmu.fmi3SetFloat64))
+
+    return ArrayInput
+
+
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_cvode_on_the_recorded_inputs_reproduces_the_co_simulation_network(
-        fmu_dir, case1_network_run, fmi):
-    if fmi == 3:
-        # Measured: fmpy 0.3.32's simulate_fmu input (fmpy.simulation.Input) stacks every
-        # continuous Float64 input signal into one table (np.stack), which fails ("all input
-        # arrays must have the same shape") for the FMI 3.0 network's array inputs v_ref and
-        # omega (3 elements) beside the scalars R_load and L_load. docs/design.md §13.8.
-        pytest.skip("fmpy 0.3.32 cannot feed array inputs beside scalar ones")
+        fmu_dir, case1_network_run, fmi, monkeypatch):
     dt, steps, ins, outs, u, y = case1_network_run
     # The inputs held over each step: two samples per step, the second at the next step's
     # time (fmpy makes a time event of each repeated time).
     t = np.arange(steps + 1) * dt
-    rows = []
-    for k in range(steps):
-        rows.append((t[k], *u[k]))
-        rows.append((t[k + 1], *u[k]))
-    signals = np.array(rows, dtype=[("time", np.float64)] + [(n, np.float64) for n in ins])
+    held = np.repeat(u, 2, axis=0)
+    times = np.column_stack([t[:-1], t[1:]]).reshape(-1)
+    if fmi == 2:
+        fields = [("time", np.float64)] + [(n, np.float64) for n in ins]
+        columns = [held[:, j] for j in range(len(ins))]
+        record = outs
+    else:
+        # FMI 3.0: one array per DG quantity (v_ref, omega), the load's scalars.
+        from fmpy import simulation
+
+        monkeypatch.setattr(simulation, "Input", array_input_class())
+        fields = [("time", np.float64), ("v_ref", np.float64, (3,)),
+                  ("omega", np.float64, (3,)), ("R_load", np.float64), ("L_load", np.float64)]
+        columns = [held[:, 0:3], held[:, 3:6], held[:, 6], held[:, 7]]
+        record = ["i", "v", "P"]
+    signals = np.zeros(len(times), dtype=fields)
+    signals["time"] = times
+    for (name, *_), col in zip(fields[1:], columns):
+        signals[name] = col
     res = simulate_fmu(str(archive(fmu_dir, fmi)), fmi_type="ModelExchange", solver="CVode",
                        relative_tolerance=1e-10, stop_time=t[-1], output_interval=dt,
-                       input=signals, output=outs, start_values={"fidelity": 2})
+                       input=signals, output=record, start_values={"fidelity": 2})
     # fmpy records each output time once (after its event); sample at the step ends.
-    times = res["time"]
-    idx = np.searchsorted(times, t[1:] - 1e-12)
-    me = np.column_stack([res[n][idx] for n in outs])
-    assert np.allclose(times[idx], t[1:], rtol=0, atol=1e-9)
+    idx = np.searchsorted(res["time"], t[1:] - 1e-12)
+    assert np.allclose(res["time"][idx], t[1:], rtol=0, atol=1e-9)
+    if fmi == 2:
+        me = np.column_stack([res[n][idx] for n in outs])
+    else:
+        me = np.column_stack([res["i"][idx], res["v"][idx], res["P"][idx]])
     # Instantaneous i, v_k: relative to the peak of each over the run.
     inst = {n: j for j, n in enumerate(outs) if not n.startswith("P_")}
     for n, j in inst.items():

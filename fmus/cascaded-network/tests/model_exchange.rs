@@ -48,6 +48,17 @@ fn set_inputs(m: &mut CascadedNetworkFmu, v: [f64; 3], r_load: f64, log: &Logger
     m.set_real(vr::R_LOAD, r_load, log).unwrap();
 }
 
+/// A Model Exchange instance initialised with the sources at `t` and `R_load = r_load`.
+fn initialised_me(dir: &std::path::Path, t: f64, r_load: f64) -> CascadedNetworkFmu {
+    let log = Logger::silent("t");
+    let mut me = instance(dir, Kind::ModelExchange);
+    me.setup_experiment(0.0, None, None, &log).unwrap();
+    me.enter_initialization_mode(&log).unwrap();
+    set_inputs(&mut me, sources(t), r_load, &log);
+    me.exit_initialization_mode(&log).unwrap();
+    me
+}
+
 #[test]
 fn rk4_over_held_inputs_reproduces_the_co_simulation_emt() {
     let log = Logger::silent("t");
@@ -204,11 +215,7 @@ fn directional_derivatives_equal_central_differences() {
 fn state_round_trips_and_phasor_outputs_are_algebraic() {
     let log = Logger::silent("t");
     let (dir, _) = resources("rt");
-    let mut me = instance(&dir, Kind::ModelExchange);
-    me.setup_experiment(0.0, None, None, &log).unwrap();
-    me.enter_initialization_mode(&log).unwrap();
-    set_inputs(&mut me, sources(0.001), 12.0, &log);
-    me.exit_initialization_mode(&log).unwrap();
+    let mut me = initialised_me(&dir, 0.001, 12.0);
     let nx = me.continuous_states();
     let x: Vec<f64> = (0..nx).map(|j| j as f64 - 4.0).collect();
     me.set_continuous_states(&x, &log).unwrap();
@@ -278,11 +285,7 @@ fn state_round_trips_and_phasor_outputs_are_algebraic() {
 fn cached_derivatives_follow_every_change() {
     let log = Logger::silent("t");
     let (dir, _) = resources("cache");
-    let mut me = instance(&dir, Kind::ModelExchange);
-    me.setup_experiment(0.0, None, None, &log).unwrap();
-    me.enter_initialization_mode(&log).unwrap();
-    set_inputs(&mut me, sources(0.002), 12.0, &log);
-    me.exit_initialization_mode(&log).unwrap();
+    let mut me = initialised_me(&dir, 0.002, 12.0);
     let nx = me.continuous_states();
     let derivatives = |m: &mut CascadedNetworkFmu| {
         let mut dx = vec![0.0; nx];
