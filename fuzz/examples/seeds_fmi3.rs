@@ -36,7 +36,7 @@ fn main() {
             let mut v = vec![sel];
             v.extend(&record);
             std::fs::write(dir.join(format!("seed-{label}-{k}-record")), v).expect("write a seed");
-            let (_, payload) = decode(&record, &f.token).expect("a valid record");
+            let (_, payload) = decode(&record, &f.state_guid).expect("a valid record");
             let mut v = vec![sel | 8];
             v.extend(payload);
             std::fs::write(dir.join(format!("seed-{label}-{k}-payload")), v).expect("write a seed");

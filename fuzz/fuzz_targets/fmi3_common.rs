@@ -86,39 +86,67 @@ macro_rules! api_of {
     };
 }
 
-/// One of the two FMUs through its FMI 3.0 functions: the table, the instantiation token (the
-/// GUID of the fuzz resources), the Float64 outputs and the `fidelity` parameter.
+/// One of the two FMUs through its FMI 3.0 functions: the table, the instantiation token (for
+/// the fuzz resources; the network's hashes its arrays in, docs/design.md §6.11), the GUID
+/// every serialised FMU state carries (the FMI 2.0 one, in both interfaces), the Float64
+/// outputs by FMI 3.0 value reference (an array's once) with their number of values, and the
+/// `fidelity` parameter.
 #[derive(Clone)]
 pub struct Fmu3 {
     pub api: Api,
     pub token: String,
+    pub state_guid: String,
     pub outputs: Vec<u32>,
+    pub output_values: usize,
     pub fidelity_vr: u32,
 }
 
-fn real_outputs<M: Fmi2Model>(m: &M) -> Vec<u32> {
-    m.variables()
+/// The Float64 outputs as FMI 3.0 addresses them: each scalar's value reference, each array's
+/// once (its elements are the rows naming it), and the number of values they give.
+fn real_outputs<M: Fmi2Model>(m: &M) -> (Vec<u32>, usize) {
+    let mut vrs = Vec::new();
+    let mut values = 0;
+    for v in m
+        .variables()
         .iter()
         .filter(|v| v.base_type == BaseType::Real && v.causality == Causality::Output)
-        .map(|v| v.vr)
-        .collect()
+    {
+        values += 1;
+        let vr = v.fmi3_array.unwrap_or(v.vr);
+        if !vrs.contains(&vr) {
+            vrs.push(vr);
+        }
+    }
+    (vrs, values)
 }
 
 /// DgController (`which = 0`) or CascadedNetwork (1).
 pub fn fmu(which: usize) -> Fmu3 {
     let m = models();
     if which == 0 {
+        let (outputs, output_values) = real_outputs(&m.dg[0]);
         Fmu3 {
             api: api_of!(dg),
             token: m.dg_guid.clone(),
-            outputs: real_outputs(&m.dg[0]),
+            state_guid: m.dg_guid.clone(),
+            outputs,
+            output_values,
             fidelity_vr: dg_controller::vr::FIDELITY,
         }
     } else {
+        let (outputs, output_values) = real_outputs(&m.net[0]);
+        let token = <cascaded_network::CascadedNetworkFmu as Fmi2Model>::expected_token_for(
+            fmi_export::Kind::CoSimulation,
+            Some(resources()),
+        )
+        .expect("the network's FMI 3.0 token from the fuzz resources")
+        .into_owned();
         Fmu3 {
             api: api_of!(net),
-            token: m.net_guid.clone(),
-            outputs: real_outputs(&m.net[0]),
+            token,
+            state_guid: m.net_guid.clone(),
+            outputs,
+            output_values,
             fidelity_vr: cascaded_network::vr::FIDELITY,
         }
     }
@@ -221,8 +249,8 @@ impl Inst {
     /// Every Float64 output (the status and the values).
     pub fn outputs(&self) -> (fmi3Status, Vec<f64>) {
         let vrs = &self.f.outputs;
-        let mut x = vec![0.0; vrs.len()];
-        // SAFETY: both arrays have `vrs.len()` elements.
+        let mut x = vec![0.0; self.f.output_values];
+        // SAFETY: `vrs.len()` value references, room for the `output_values` they address.
         let s = unsafe {
             (self.f.api.get_f64)(self.c, vrs.as_ptr(), vrs.len(), x.as_mut_ptr(), x.len())
         };

@@ -87,7 +87,7 @@ fuzz_target!(|data: &[u8]| {
     let (inst, home_state) = &rig.homes[home];
     let record;
     let bytes = if sel & 8 != 0 {
-        record = encode(&inst.f.token, &layer_at(0.5), rest);
+        record = encode(&inst.f.state_guid, &layer_at(0.5), rest);
         &record[..]
     } else {
         rest
