@@ -33,6 +33,37 @@ def series_rl(p_w, q_var, v_rms, omega):
     return v2 * p_w / s2, v2 * q_var / s2 / omega
 
 
+def array_elements(md):
+    """FMI 3.0 arrays (the network's per-DG variables, X of n elements at X_1's value
+    reference): {value reference: size}, and the FMI 2.0 scalar names X_k that system.json
+    uses, each as (array variable, 0-based element)."""
+    by_vr = {v.valueReference: v for v in md.modelVariables}
+    size, elements = {}, {}
+    for v in md.modelVariables:
+        if not getattr(v, "dimensions", None):
+            continue
+        (d,) = v.dimensions
+        n = int(d.start if d.start is not None else by_vr[d.valueReference].start)
+        size[v.valueReference] = n
+        for k in range(n):
+            elements[f"{v.name}_{k + 1}"] = (v, k)
+    return size, elements
+
+
+def gather(refs, size):
+    """One call's value references from (value reference, element or None) pairs: each array
+    once and whole, in order of first mention; each ref's position in the call's values; and
+    their number (FMI 3.0 nValues)."""
+    call, start, pos, total = [], {}, [], 0
+    for vr, k in refs:
+        if vr not in start:
+            start[vr] = total
+            call.append(vr)
+            total += size.get(vr, 1)
+        pos.append(start[vr] + (k or 0))
+    return call, pos, total
+
+
 class Instance:
     """One FMU instance: its variables by name and typed get/set, through FMI 2.0 or 3.0."""
 
@@ -40,20 +71,7 @@ class Instance:
         self.name = name
         self.vars = {v.name: v for v in md.modelVariables}
         self.fmi3 = md.fmiVersion.startswith("3")
-        # FMI 3.0 arrays (the network's per-DG variables, X of n elements at X_1's value
-        # reference): their sizes, and the FMI 2.0 scalar names X_k that system.json uses,
-        # each as (array, 0-based element).
-        by_vr = {v.valueReference: v for v in md.modelVariables}
-        self.size = {}
-        self.elements = {}
-        for v in md.modelVariables:
-            if not getattr(v, "dimensions", None):
-                continue
-            (d,) = v.dimensions
-            n = d.start if d.start is not None else by_vr[d.valueReference].start
-            self.size[v.valueReference] = int(n)
-            for k in range(int(n)):
-                self.elements[f"{v.name}_{k + 1}"] = (v, k)
+        self.size, self.elements = array_elements(md)
         cls = FMU3Slave if self.fmi3 else FMU2Slave
         self.fmu = cls(guid=md.guid, unzipDirectory=unzipdir,
                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
@@ -87,16 +105,7 @@ class Instance:
         return (self.var(name).valueReference, None)
 
     def _gather(self, refs):
-        """One call's value references (each array once and whole, in order of first
-        mention), each ref's position in its values, and their number (FMI 3.0 nValues)."""
-        call, start, pos, total = [], {}, [], 0
-        for vr, k in refs:
-            if vr not in start:
-                start[vr] = total
-                call.append(vr)
-                total += self.size.get(vr, 1)
-            pos.append(start[vr] + (k or 0))
-        return call, pos, total
+        return gather(refs, self.size)
 
     def read(self, type_, refs):
         call, pos, total = self._gather(refs)

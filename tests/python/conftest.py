@@ -12,6 +12,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "examples" / "python"))
 CLI = ROOT / "target" / "release" / "cascade-fmu"
 
+from fmpy_master import array_elements, gather  # noqa: E402
+
 
 def run_cli(*args):
     """Runs the release CLI; fails the test with its stderr if it fails."""
@@ -46,31 +48,16 @@ class Named:
         self.fmu = fmu
         self.fmi3 = md.fmiVersion.startswith("3")
         self.vars = {v.name: v for v in md.modelVariables}
-        by_vr = {v.valueReference: v for v in md.modelVariables}
-        self.size, self.elements = {}, {}
-        for v in md.modelVariables:
-            if not getattr(v, "dimensions", None):
-                continue
-            (d,) = v.dimensions
-            n = int(d.start if d.start is not None else by_vr[d.valueReference].start)
-            self.size[v.valueReference] = n
-            for k in range(n):
-                self.elements[f"{v.name}_{k + 1}"] = (v.valueReference, k)
+        self.size, self.elements = array_elements(md)
 
     def ref(self, name):
         if name in self.vars:
             return (self.vars[name].valueReference, None)
-        return self.elements[name]
+        v, k = self.elements[name]
+        return (v.valueReference, k)
 
     def _gather(self, names):
-        call, start, pos, total = [], {}, [], 0
-        for vr, k in map(self.ref, names):
-            if vr not in start:
-                start[vr] = total
-                call.append(vr)
-                total += self.size.get(vr, 1)
-            pos.append(start[vr] + (k or 0))
-        return call, pos, total
+        return gather(map(self.ref, names), self.size)
 
     def _get(self, call, total):
         if self.fmi3:
