@@ -660,13 +660,13 @@ impl<M: Fmi2Model> Instance<M> {
 
     pub(crate) fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<Status, String> {
         self.check_known(BaseType::Real, vrs)?;
-        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            *slot = self
-                .model
-                .get_real(*vr, &self.logger)
-                .map_err(|e| format!("{}: {e}", self.describe(BaseType::Real, *vr)))?;
+        match self.model.get_reals(vrs, out, &self.logger) {
+            Ok(()) => Ok(Status::Ok),
+            Err((k, e)) => Err(match vrs.get(k) {
+                Some(vr) => format!("{}: {e}", self.describe(BaseType::Real, *vr)),
+                None => e,
+            }),
         }
-        Ok(Status::Ok)
     }
 
     /// `fmi3GetFloat64`: [`get_real`](Self::get_real), and the independent variable `time` at
@@ -750,12 +750,15 @@ impl<M: Fmi2Model> Instance<M> {
 
     pub(crate) fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<Status, String> {
         self.check_settable(BaseType::Real, vrs)?;
-        for (vr, v) in vrs.iter().zip(values) {
-            self.model
-                .set_real(*vr, *v, &self.logger)
-                .map_err(|e| format!("{} = {v}: {e}", self.describe(BaseType::Real, *vr)))?;
+        match self.model.set_reals(vrs, values, &self.logger) {
+            Ok(()) => Ok(Status::Ok),
+            Err((k, e)) => Err(match (vrs.get(k), values.get(k)) {
+                (Some(vr), Some(v)) => {
+                    format!("{} = {v}: {e}", self.describe(BaseType::Real, *vr))
+                }
+                _ => e,
+            }),
         }
-        Ok(Status::Ok)
     }
 
     pub(crate) fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<Status, String> {

@@ -352,6 +352,40 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     /// Sets a Real variable (permission already checked; reject bad values, e.g. NaN).
     fn set_real(&mut self, vr: u32, value: f64, log: &Logger) -> Result<(), String>;
 
+    /// The values of the Real variables `vrs` into `out` (as long as `vrs`), for one
+    /// `fmi2GetReal`: the layer has checked that each exists. The default asks
+    /// [`get_real`](Self::get_real) for each in turn; a model whose getter does work per call
+    /// that one call needs only once (a check of its mode, say) does it once here. `Err((k,
+    /// why))`: `vrs[k]` failed (the values before it may have been written).
+    fn get_reals(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [f64],
+        log: &Logger,
+    ) -> Result<(), (usize, String)> {
+        for (k, (vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
+            *slot = self.get_real(*vr, log).map_err(|e| (k, e))?;
+        }
+        Ok(())
+    }
+
+    /// Sets the Real variables `vrs` to `values`, in order, for one `fmi2SetReal` (permission
+    /// already checked for every one). The default calls [`set_real`](Self::set_real) for each
+    /// and stops at the first refusal; an override must do the same: the values before a
+    /// refused one are set, it and those after it are not. `Err((k, why))`: `vrs[k]` was
+    /// refused.
+    fn set_reals(
+        &mut self,
+        vrs: &[u32],
+        values: &[f64],
+        log: &Logger,
+    ) -> Result<(), (usize, String)> {
+        for (k, (vr, v)) in vrs.iter().zip(values).enumerate() {
+            self.set_real(*vr, *v, log).map_err(|e| (k, e))?;
+        }
+        Ok(())
+    }
+
     /// Value of an Integer variable.
     fn get_integer(&mut self, vr: u32, log: &Logger) -> Result<i32, String> {
         let _ = log;

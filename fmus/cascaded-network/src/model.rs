@@ -399,6 +399,59 @@ impl Fmi2Model for CascadedNetworkFmu {
         r
     }
 
+    // One fmi2GetReal while stepping (no ODE, no initial outputs to solve): the table alone,
+    // without `get_real`'s checks of the mode for every value. Anything else: value by value.
+    fn get_reals(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [f64],
+        log: &Logger,
+    ) -> Result<(), (usize, String)> {
+        let solved = self.me.is_none() && !(self.model.is_none() && self.stale);
+        if !solved {
+            for (k, (vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
+                *slot = self.get_real(*vr, log).map_err(|e| (k, e))?;
+            }
+            return Ok(());
+        }
+        for (k, (vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
+            *slot = self
+                .table_get_real(*vr)
+                .ok_or_else(|| (k, format!("no Real variable with value reference {vr}")))?;
+        }
+        Ok(())
+    }
+
+    // One fmi2SetReal: `set_real` for each value, the model marked stale and the ODE's cache
+    // invalidated once.
+    fn set_reals(
+        &mut self,
+        vrs: &[u32],
+        values: &[f64],
+        _log: &Logger,
+    ) -> Result<(), (usize, String)> {
+        let mut r = Ok(());
+        let mut any = false;
+        for (k, (vr, value)) in vrs.iter().zip(values).enumerate() {
+            match self.table_set_real(*vr, *value) {
+                Some(Ok(())) => any = true,
+                Some(Err(e)) => {
+                    r = Err((k, e));
+                    break;
+                }
+                None => {
+                    r = Err((k, format!("Real variable {vr} cannot be set")));
+                    break;
+                }
+            }
+        }
+        self.stale |= any;
+        if let (Some(me), false) = (&mut self.me, vrs.is_empty()) {
+            me.touch();
+        }
+        r
+    }
+
     fn get_integer(&mut self, vr: u32, _log: &Logger) -> Result<i32, String> {
         self.table_get_integer(vr)
             .ok_or_else(|| format!("no Integer variable with value reference {vr}"))

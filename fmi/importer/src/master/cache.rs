@@ -32,31 +32,57 @@ impl System {
         }
     }
 
+    /// Reads `node`'s connected Real outputs into its read cache unless the cache is fresh.
+    #[inline]
+    pub(super) fn refresh_cache(&mut self, node: usize) -> Result<()> {
+        let cache = &mut self.read_cache[node];
+        if cache.fresh.get() {
+            return Ok(());
+        }
+        self.read_into_cache(node)
+    }
+
+    /// The `fmi2GetReal` of [`System::refresh_cache`] (out of line: the fresh case is the
+    /// common one).
+    #[inline(never)]
+    fn read_into_cache(&mut self, node: usize) -> Result<()> {
+        let cache = &mut self.read_cache[node];
+        match self.nodes[node]
+            .instance
+            .get_real_into(&cache.vrs, &mut cache.values)
+        {
+            Ok(_) => {
+                cache.fresh.set(true);
+                Ok(())
+            }
+            Err(e) => Err(self.fmi(node, "reading connected outputs", e)),
+        }
+    }
+
     pub(super) fn read_transfer(&mut self, i: usize) -> Result<()> {
-        let t = &mut self.transfers[i];
-        let inst = &self.nodes[t.src].instance;
-        let r = match &mut t.buf {
-            Buf::Real(b) => {
-                let cache = &mut self.read_cache[t.src];
-                let r = if cache.fresh.get() {
-                    Ok(crate::Status::Ok)
-                } else {
-                    let r = inst.get_real_into(&cache.vrs, &mut cache.values);
-                    cache.fresh.set(r.is_ok());
-                    r
-                };
+        let src = self.transfers[i].src;
+        if let Buf::Real(_) = self.transfers[i].buf {
+            self.refresh_cache(src)?;
+            let t = &mut self.transfers[i];
+            let cache = &self.read_cache[src];
+            if let Buf::Real(b) = &mut t.buf {
                 for (slot, &p) in b.iter_mut().zip(&t.at) {
                     *slot = cache.values[p];
                 }
-                r
             }
+            return Ok(());
+        }
+        let t = &mut self.transfers[i];
+        let inst = &self.nodes[src].instance;
+        let r = match &mut t.buf {
+            // Read through the cache above.
+            Buf::Real(_) => Ok(crate::Status::Ok),
             Buf::Integer(b) => inst.get_integer_into(&t.src_vrs, b),
             Buf::Boolean(b) => inst.get_boolean(&t.src_vrs).map(|v| {
                 b.copy_from_slice(&v);
                 crate::Status::Ok
             }),
         };
-        let src = t.src;
         r.map(|_| ())
             .map_err(|e| self.fmi(src, "reading connected outputs", e))
     }

@@ -5,7 +5,7 @@
 use super::error::{MasterError, Result};
 use super::plan::{Buf, InputBatch};
 use super::value::{Kind, Value};
-use super::wiring::Port;
+use super::wiring::{InputFnBox, Port};
 use super::{Algorithm, Phase, System};
 
 impl System {
@@ -32,7 +32,7 @@ impl System {
     pub(super) fn apply_inputs(&mut self, node: usize, t: f64) -> Result<()> {
         for k in 0..self.inputs_of[node].len() {
             let i = self.inputs_of[node][k];
-            let value = (self.inputs[i].f)(t);
+            let value = self.inputs[i].f.value(t);
             let input = &self.inputs[i];
             self.set_value(input.to, &value, &input.path)?;
         }
@@ -52,9 +52,16 @@ impl System {
     pub(super) fn fill_batch(&mut self, node: usize, t: f64, read_now: bool) -> Result<()> {
         for j in 0..self.batches[node].fn_slots.len() {
             let (i, slot) = self.batches[node].fn_slots[j];
-            let value = (self.inputs[i].f)(t);
-            let input = &self.inputs[i];
+            let input = &mut self.inputs[i];
             let b = &mut self.batches[node];
+            // A Real input function into a Real slot: the number, straight into the batch.
+            if let (InputFnBox::Real(f), Some(s), Kind::Real) = (&mut input.f, slot, input.to.kind)
+            {
+                b.real[s] = f(t);
+                continue;
+            }
+            let value = input.f.value(t);
+            let input = &self.inputs[i];
             match (slot, &value, input.to.kind) {
                 (Some(s), Value::Real(x), Kind::Real) => b.real[s] = *x,
                 (Some(s), Value::Integer(x), Kind::Integer) => b.int[s] = *x,
@@ -65,6 +72,18 @@ impl System {
         }
         for j in 0..self.batches[node].transfer_slots.len() {
             let (i, s) = self.batches[node].transfer_slots[j];
+            let src = self.transfers[i].src;
+            if read_now && matches!(self.transfers[i].buf, Buf::Real(_)) {
+                // Gauss–Seidel, Real: from the source's read cache straight into the batch
+                // (the transfer's own buffer is for Jacobi and the initial propagation).
+                self.refresh_cache(src)?;
+                let (t, cache) = (&self.transfers[i], &self.read_cache[src]);
+                let dst = &mut self.batches[node].real[s..s + t.at.len()];
+                for (slot, &p) in dst.iter_mut().zip(&t.at) {
+                    *slot = cache.values[p];
+                }
+                continue;
+            }
             if read_now {
                 self.read_transfer(i)?;
             }

@@ -31,7 +31,21 @@ pub(super) struct Connection {
     pub(super) to: Port,
 }
 
-pub(super) type InputFnBox = Box<dyn FnMut(f64) -> Value + Send>;
+/// An input function: a Real one returns the number itself (no [`Value`] to build, match
+/// and drop at every step), any other a [`Value`].
+pub(super) enum InputFnBox {
+    Real(Box<dyn FnMut(f64) -> f64 + Send>),
+    Value(Box<dyn FnMut(f64) -> Value + Send>),
+}
+
+impl InputFnBox {
+    pub(super) fn value(&mut self, t: f64) -> Value {
+        match self {
+            InputFnBox::Real(f) => Value::Real(f(t)),
+            InputFnBox::Value(f) => f(t),
+        }
+    }
+}
 
 pub(super) struct InputFn {
     pub(super) to: Port,
@@ -206,7 +220,7 @@ impl System {
     pub fn set_input_fn(
         &mut self,
         path: &str,
-        mut f: impl FnMut(f64) -> f64 + Send + 'static,
+        f: impl FnMut(f64) -> f64 + Send + 'static,
     ) -> Result<()> {
         let r = self.resolve(path)?;
         if r.port.kind != Kind::Real {
@@ -218,7 +232,7 @@ impl System {
                 ),
             });
         }
-        self.set_input_value_fn(path, move |t| Value::Real(f(t)))
+        self.push_input_fn(path, InputFnBox::Real(Box::new(f)))
     }
 
     /// Like [`System::set_input_fn`] for an input of any type; the function must return a
@@ -228,12 +242,16 @@ impl System {
         path: &str,
         f: impl FnMut(f64) -> Value + Send + 'static,
     ) -> Result<()> {
+        self.push_input_fn(path, InputFnBox::Value(Box::new(f)))
+    }
+
+    fn push_input_fn(&mut self, path: &str, f: InputFnBox) -> Result<()> {
         self.require_setup("set_input_fn()")?;
         let r = self.resolve_input(path)?;
         self.inputs.push(InputFn {
             to: r.port,
             path: path.into(),
-            f: Box::new(f),
+            f,
         });
         Ok(())
     }
