@@ -660,12 +660,30 @@ impl<M: Fmi2Model> Instance<M> {
 
     pub(crate) fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<Status, String> {
         self.check_known(BaseType::Real, vrs)?;
+        if !M::BATCHED_REALS {
+            for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+                *slot = self
+                    .model
+                    .get_real(*vr, &self.logger)
+                    .map_err(|e| format!("{}: {e}", self.describe(BaseType::Real, *vr)))?;
+            }
+            return Ok(Status::Ok);
+        }
         match self.model.get_reals(vrs, out, &self.logger) {
             Ok(()) => Ok(Status::Ok),
-            Err((k, e)) => Err(match vrs.get(k) {
-                Some(vr) => format!("{}: {e}", self.describe(BaseType::Real, *vr)),
-                None => e,
-            }),
+            Err((k, e)) => Err(self.value_refused(vrs, k, None, e)),
+        }
+    }
+
+    /// The message of a value the model refused: `vrs[k]` named, then (a set) its value, then
+    /// the model's reason (out of line: the value path stays small).
+    #[cold]
+    #[inline(never)]
+    fn value_refused(&self, vrs: &[u32], k: usize, value: Option<f64>, why: String) -> String {
+        match (vrs.get(k), value) {
+            (Some(vr), None) => format!("{}: {why}", self.describe(BaseType::Real, *vr)),
+            (Some(vr), Some(v)) => format!("{} = {v}: {why}", self.describe(BaseType::Real, *vr)),
+            (None, _) => why,
         }
     }
 
@@ -750,14 +768,19 @@ impl<M: Fmi2Model> Instance<M> {
 
     pub(crate) fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<Status, String> {
         self.check_settable(BaseType::Real, vrs)?;
+        if !M::BATCHED_REALS {
+            for (vr, v) in vrs.iter().zip(values) {
+                self.model
+                    .set_real(*vr, *v, &self.logger)
+                    .map_err(|e| format!("{} = {v}: {e}", self.describe(BaseType::Real, *vr)))?;
+            }
+            return Ok(Status::Ok);
+        }
         match self.model.set_reals(vrs, values, &self.logger) {
             Ok(()) => Ok(Status::Ok),
-            Err((k, e)) => Err(match (vrs.get(k), values.get(k)) {
-                (Some(vr), Some(v)) => {
-                    format!("{} = {v}: {e}", self.describe(BaseType::Real, *vr))
-                }
-                _ => e,
-            }),
+            Err((k, e)) => {
+                Err(self.value_refused(vrs, k, Some(values.get(k).copied().unwrap_or(f64::NAN)), e))
+            }
         }
     }
 

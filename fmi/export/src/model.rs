@@ -281,6 +281,13 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     /// [`get_real_output_derivative`]: Fmi2Model::get_real_output_derivative
     const MAX_OUTPUT_DERIVATIVE_ORDER: u32 = 0;
 
+    /// Whether the layer hands each `fmi2GetReal` / `fmi2SetReal` (and FMI 3.0's Float64 pair)
+    /// whole to [`get_reals`](Self::get_reals) / [`set_reals`](Self::set_reals), which a model
+    /// overrides to do once per call what its `get_real` / `set_real` do per value. `false`
+    /// (the default): the layer calls `get_real` / `set_real` value by value in a loop of its
+    /// own, which costs a cheap getter less than the batch's bookkeeping.
+    const BATCHED_REALS: bool = false;
+
     /// The files in `resources/` that [`expected_guid`](Fmi2Model::expected_guid) computes the
     /// GUID from (named when a GUID does not match). Default: none.
     const GUID_RESOURCES: &'static [&'static str] = &[];
@@ -353,7 +360,8 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     fn set_real(&mut self, vr: u32, value: f64, log: &Logger) -> Result<(), String>;
 
     /// The values of the Real variables `vrs` into `out` (as long as `vrs`), for one
-    /// `fmi2GetReal`: the layer has checked that each exists. The default asks
+    /// `fmi2GetReal` when [`BATCHED_REALS`](Self::BATCHED_REALS): the layer has checked that
+    /// each exists. The default asks
     /// [`get_real`](Self::get_real) for each in turn; a model whose getter does work per call
     /// that one call needs only once (a check of its mode, say) does it once here. `Err((k,
     /// why))`: `vrs[k]` failed (the values before it may have been written).
@@ -369,8 +377,8 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
         Ok(())
     }
 
-    /// Sets the Real variables `vrs` to `values`, in order, for one `fmi2SetReal` (permission
-    /// already checked for every one). The default calls [`set_real`](Self::set_real) for each
+    /// Sets the Real variables `vrs` to `values`, in order, for one `fmi2SetReal` when
+    /// [`BATCHED_REALS`](Self::BATCHED_REALS) (permission already checked for every one). The default calls [`set_real`](Self::set_real) for each
     /// and stops at the first refusal; an override must do the same: the values before a
     /// refused one are set, it and those after it are not. `Err((k, why))`: `vrs[k]` was
     /// refused.

@@ -272,6 +272,8 @@ impl Fmi2Model for CascadedNetworkFmu {
     const ME_PROVIDES_DIRECTIONAL_DERIVATIVE: bool = true;
     /// Co-Simulation: the outputs' partials along the inputs (module `dd`).
     const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = true;
+    /// `get_real` checks the mode for every value: `get_reals` and `set_reals` do it once.
+    const BATCHED_REALS: bool = true;
 
     fn expected_guid(resource_dir: Option<&Path>) -> Result<Cow<'static, str>, String> {
         Self::expected_guid_for(Kind::CoSimulation, resource_dir)
