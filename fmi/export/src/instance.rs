@@ -232,6 +232,9 @@ pub(crate) struct Instance<M: Fmi2Model> {
     arrays: Arrays,
     /// Backing store of the strings returned by the last `fmi2GetString`.
     strings: Vec<CString>,
+    /// `state::gate_base(api, kind)`, fixed at instantiation: a call's gate bit is this plus
+    /// the state.
+    gate_base: u8,
 }
 
 /// The FMI 3.0 arrays of a table: each array's value reference with its elements' (the rows'
@@ -306,6 +309,7 @@ impl<M: Fmi2Model> Instance<M> {
             logger,
             layer: LayerState::fresh(),
             arrays,
+            gate_base: crate::state::gate_base(ctor.api, ctor.kind) as u8,
             ctor,
             index,
             strings: Vec::new(),
@@ -314,6 +318,13 @@ impl<M: Fmi2Model> Instance<M> {
 
     pub(crate) fn state(&self) -> State {
         self.layer.state
+    }
+
+    /// Where this instance, in its present state, sits in a [`Call::gate`](crate::state::Call):
+    /// [`Call::gate_bit`](crate::state::Call::gate_bit) of its interface, kind and state.
+    #[inline(always)]
+    pub(crate) fn gate_bit(&self) -> u32 {
+        self.gate_base as u32 + self.layer.state as u32
     }
 
     /// Co-Simulation or Model Exchange (from the instantiation).

@@ -175,7 +175,7 @@
 //! ## FMU state
 //!
 //! `fmi2GetFMUstate` boxes a snapshot: the model (`Clone`), the FMI state, the FMU time, start/stop
-//! time, tolerance and the terminate flag, behind a magic and type tag. `fmi2SetFMUstate` restores
+//! time, tolerance and the terminate flag, behind a key word (a magic made this model's by its type tag). `fmi2SetFMUstate` restores
 //! all of it (an instance in *error* can so return to a saved state). A state of another instance
 //! of the same FMU (same GUID) is accepted; a pointer without the tag is refused. The debug-logging
 //! setting is not part of the state. The state belongs to the caller until `fmi2FreeFMUstate`.

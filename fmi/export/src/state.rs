@@ -208,9 +208,10 @@ impl Api {
     }
 }
 
-/// The first bit of an (interface, kind) in a [`Call::gate`].
+/// The first bit of an (interface, kind) in a [`Call::gate`] (an instance keeps its own:
+/// `Instance::gate_base`, so that a call adds only its state).
 #[inline(always)]
-const fn gate_base(api: Api, kind: Kind) -> u32 {
+pub(crate) const fn gate_base(api: Api, kind: Kind) -> u32 {
     let api = match api {
         Api::Fmi2 => 0,
         Api::Fmi3 => 32,

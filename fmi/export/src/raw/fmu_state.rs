@@ -47,7 +47,7 @@ pub(super) unsafe fn get_fmu_state_as<M: Fmi2Model>(
             // SAFETY: forwarded contract: a non-null `*FMUstate` is a live state of this FMU.
             let slot = unsafe { SnapshotSlot::<M>::from_state(target[0]) }
                 .ok_or_else(|| foreign_state("*FMUstate"))?;
-            // SAFETY: magic and tag match; the importer does not use the state elsewhere
+            // SAFETY: the key matches; the importer does not use the state elsewhere
             // during this call.
             unsafe { (*slot).snap = snap };
         }
@@ -83,7 +83,7 @@ pub(super) unsafe fn set_fmu_state_as<M: Fmi2Model>(
         // SAFETY: forwarded contract.
         let slot = unsafe { SnapshotSlot::<M>::from_state(fmu_state) }
             .ok_or_else(|| foreign_state("FMUstate"))?;
-        // SAFETY: magic and tag match; only read here.
+        // SAFETY: the key matches; only read here.
         let snap = unsafe { &(*slot).snap };
         inst.restore(snap)
     };
@@ -122,7 +122,7 @@ pub(super) unsafe fn free_fmu_state_as<M: Fmi2Model>(
         // SAFETY: forwarded contract.
         let slot = unsafe { SnapshotSlot::<M>::from_state(target[0]) }
             .ok_or_else(|| foreign_state("*FMUstate"))?;
-        // SAFETY: magic and tag match, so `slot` came from `SnapshotSlot::boxed`; clearing the
+        // SAFETY: the key matches, so `slot` came from `SnapshotSlot::boxed`; clearing the
         // magic first makes a second free of the same pointer (while the memory is still
         // mapped) detectable; the importer does not use the state afterwards.
         let boxed = unsafe {
@@ -170,7 +170,7 @@ pub(super) unsafe fn serialized_fmu_state_size_as<M: Fmi2Model>(
         // SAFETY: forwarded contract.
         let slot = unsafe { SnapshotSlot::<M>::from_state(fmu_state) }
             .ok_or_else(|| foreign_state("FMUstate"))?;
-        // SAFETY: magic and tag match; only read here.
+        // SAFETY: the key matches; only read here.
         let bytes = Instance::serialize(unsafe { &(*slot).snap });
         size[0] = bytes.len();
         Ok(Status::Ok)
@@ -221,7 +221,7 @@ pub(super) unsafe fn serialize_fmu_state_as<M: Fmi2Model>(
         // SAFETY: forwarded contract.
         let slot = unsafe { SnapshotSlot::<M>::from_state(fmu_state) }
             .ok_or_else(|| foreign_state("FMUstate"))?;
-        // SAFETY: magic and tag match; only read here.
+        // SAFETY: the key matches; only read here.
         let bytes = Instance::serialize(unsafe { &(*slot).snap });
         if size < bytes.len() {
             return Err(format!(
@@ -290,7 +290,7 @@ pub(super) unsafe fn deserialize_fmu_state_as<M: Fmi2Model>(
             // SAFETY: forwarded contract: a non-null `*FMUstate` is a live state of this FMU.
             let slot = unsafe { SnapshotSlot::<M>::from_state(target[0]) }
                 .ok_or_else(|| foreign_state("*FMUstate"))?;
-            // SAFETY: magic and tag match; not used elsewhere during this call.
+            // SAFETY: the key matches; not used elsewhere during this call.
             unsafe { (*slot).snap = snap };
         }
         Ok(Status::Ok)

@@ -226,8 +226,7 @@ pub(super) unsafe fn instantiate_with<M: Fmi2Model>(
             instance.guid()
         ));
         let slot = Box::new(Slot {
-            magic: AtomicU64::new(INSTANCE_MAGIC),
-            tag: type_tag::<M>(),
+            magic: AtomicU64::new(instance_key::<M>()),
             busy: AtomicUsize::new(0),
             inner: UnsafeCell::new(instance),
         });
@@ -300,11 +299,11 @@ pub(super) unsafe fn free_instance_as<M: Fmi2Model>(c: fmi2Component, func: impl
     if allowed != Ok(true) {
         return;
     }
-    // Invalidate the tag first, so the pointer is recognised as dead from now on.
+    // Clear the key first, so the pointer is recognised as dead from now on.
     slot.magic.store(0, Ordering::Release);
     unregister_owner(&slot.busy);
     std::mem::forget(busy);
-    // SAFETY: `c` came from `Box::into_raw` in `instantiate` (magic and tag matched), nobody else
+    // SAFETY: `c` came from `Box::into_raw` in `instantiate` (the key matched), nobody else
     // holds a reference (we held the busy flag and cleared the magic), and the importer does not
     // use `c` after fmi2FreeInstance.
     let boxed = unsafe { Box::from_raw(c.cast::<Slot<M>>()) };

@@ -173,7 +173,7 @@ where
         // SAFETY: we hold the busy flag, so this is the only reference to the instance.
         let inst = unsafe { &*inner };
         // Interface, kind and state in one test; why not, in the cold path.
-        if gate >> C::gate_bit(inst.api(), inst.kind(), inst.state()) & 1 == 0 {
+        if gate >> inst.gate_bit() & 1 == 0 {
             // SAFETY: still the only reference (the shared one above has ended).
             return refuse(func, unsafe { &mut *inner });
         }

@@ -1,11 +1,13 @@
-//! The heap blocks behind `fmi2Component` and `fmi2FMUstate`: a magic word and a type tag
-//! (so that NULL, freed and foreign pointers are recognised before use) and the busy flag,
-//! which holds the calling thread's token while a call is inside.
+//! The heap blocks behind `fmi2Component` and `fmi2FMUstate`: a key word, the layer's magic
+//! combined with the model's type tag (so that NULL, freed and foreign pointers, and another
+//! model's, are recognised before use, in one comparison), and the busy flag, which holds the
+//! calling thread's token while a call is inside.
 
 use std::cell::UnsafeCell;
 use std::mem::size_of;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
+use super::args::non_null_and_aligned;
 use crate::abi::*;
 use crate::instance::{Instance, Snapshot};
 use crate::model::Fmi2Model;
@@ -46,15 +48,38 @@ impl<M: Fmi2Model> TypeTag<M> {
     ]);
 }
 
-pub(super) fn type_tag<M: Fmi2Model>() -> u64 {
-    TypeTag::<M>::VALUE
+impl<M: Fmi2Model> TypeTag<M> {
+    /// The key word of a live `Slot<M>`: our magic, made this model's by its tag. Freeing
+    /// writes 0, which no key is.
+    pub(super) const INSTANCE_KEY: u64 = INSTANCE_MAGIC ^ Self::VALUE;
+    /// The key word of a live `SnapshotSlot<M>`.
+    pub(super) const SNAPSHOT_KEY: u64 = SNAPSHOT_MAGIC ^ Self::VALUE;
+    const KEYS_ARE_DISTINCT: () = assert!(
+        Self::INSTANCE_KEY != 0
+            && Self::SNAPSHOT_KEY != 0
+            && Self::INSTANCE_KEY != Self::SNAPSHOT_KEY
+    );
+}
+
+/// The key word of a live instance of `M` ([`TypeTag::INSTANCE_KEY`]).
+pub(super) fn instance_key<M: Fmi2Model>() -> u64 {
+    #[allow(clippy::let_unit_value)]
+    let () = TypeTag::<M>::KEYS_ARE_DISTINCT;
+    TypeTag::<M>::INSTANCE_KEY
+}
+
+/// The key word of a live snapshot of `M` ([`TypeTag::SNAPSHOT_KEY`]).
+pub(super) fn snapshot_key<M: Fmi2Model>() -> u64 {
+    #[allow(clippy::let_unit_value)]
+    let () = TypeTag::<M>::KEYS_ARE_DISTINCT;
+    TypeTag::<M>::SNAPSHOT_KEY
 }
 
 /// The heap block behind an `fmi2Component`.
 #[repr(C)]
 pub(super) struct Slot<M: Fmi2Model> {
+    /// [`instance_key`] while the instance lives, 0 once it is freed.
     pub(super) magic: AtomicU64,
-    pub(super) tag: u64,
     /// 0, or the [`crate::panic::thread_token`] of the thread inside a call on the instance
     /// (the panic hook reads it: [`crate::panic::register_owner`]).
     pub(super) busy: AtomicUsize,
@@ -71,30 +96,25 @@ impl Drop for BusyGuard<'_> {
 }
 
 impl<M: Fmi2Model> Slot<M> {
-    /// The slot behind a component pointer, if it carries our magic and this model's tag.
+    /// The slot behind a component pointer, if it carries this model's instance key.
     ///
     /// # Safety
-    /// `c` must be NULL or point to at least 16 readable bytes (true for any pointer this FMU
+    /// `c` must be NULL or point to at least 8 readable bytes (true for any pointer this FMU
     /// returned and has not freed; for other pointers this is the best that can be done).
     #[inline]
     pub(super) unsafe fn from_component<'a>(c: fmi2Component) -> Option<&'a Slot<M>> {
-        if c.is_null() || !c.cast_const().cast::<Slot<M>>().is_aligned() {
+        if !non_null_and_aligned(c as usize, std::mem::align_of::<Slot<M>>()) {
             return None;
         }
         let p = c as *const Slot<M>;
-        // SAFETY: `p` is non-null and aligned; by the caller's contract the two header words are
+        // SAFETY: `p` is non-null and aligned; by the caller's contract the header word is
         // readable. `magic` is read through a raw pointer to an AtomicU64 (same layout as u64)
         // before any reference to the whole slot is formed.
         let magic = unsafe { (*std::ptr::addr_of!((*p).magic)).load(Ordering::Acquire) };
-        if magic != INSTANCE_MAGIC {
+        if magic != instance_key::<M>() {
             return None;
         }
-        // SAFETY: as above; `tag` is immutable after construction.
-        let tag = unsafe { std::ptr::addr_of!((*p).tag).read() };
-        if tag != type_tag::<M>() {
-            return None;
-        }
-        // SAFETY: magic and tag match: this is a live `Slot<M>` made by `instantiate` (the magic is
+        // SAFETY: the key matches: this is a live `Slot<M>` made by `instantiate` (the key is
         // cleared before it is freed). Only shared access is created here; mutation goes through
         // the atomics and, under the busy flag, through the UnsafeCell.
         Some(unsafe { &*p })
@@ -117,36 +137,33 @@ impl<M: Fmi2Model> Slot<M> {
 /// The heap block behind an `fmi2FMUstate`.
 #[repr(C)]
 pub(super) struct SnapshotSlot<M: Fmi2Model> {
+    /// [`snapshot_key`] while the snapshot lives, 0 once it is freed.
     pub(super) magic: AtomicU64,
-    pub(super) tag: u64,
     pub(super) snap: Snapshot<M>,
 }
 
 impl<M: Fmi2Model> SnapshotSlot<M> {
     pub(super) fn boxed(snap: Snapshot<M>) -> *mut SnapshotSlot<M> {
         Box::into_raw(Box::new(SnapshotSlot {
-            magic: AtomicU64::new(SNAPSHOT_MAGIC),
-            tag: type_tag::<M>(),
+            magic: AtomicU64::new(snapshot_key::<M>()),
             snap,
         }))
     }
 
-    /// The snapshot behind a state pointer, if it carries our magic and this model's tag.
+    /// The snapshot behind a state pointer, if it carries this model's snapshot key.
     ///
     /// # Safety
-    /// `s` must be NULL or point to at least 16 readable bytes; if it is a live snapshot, the
+    /// `s` must be NULL or point to at least 8 readable bytes; if it is a live snapshot, the
     /// caller must not use it concurrently from another call (FMI 2.0 leaves FMU states to the
     /// importer, one user at a time).
     pub(super) unsafe fn from_state(s: fmi2FMUstate) -> Option<*mut SnapshotSlot<M>> {
-        if s.is_null() || !s.cast_const().cast::<SnapshotSlot<M>>().is_aligned() {
+        if !non_null_and_aligned(s as usize, std::mem::align_of::<SnapshotSlot<M>>()) {
             return None;
         }
         let p = s as *mut SnapshotSlot<M>;
         // SAFETY: non-null, aligned, readable header by the caller's contract.
         let magic = unsafe { (*std::ptr::addr_of!((*p).magic)).load(Ordering::Acquire) };
-        // SAFETY: as above.
-        let tag = unsafe { std::ptr::addr_of!((*p).tag).read() };
-        (magic == SNAPSHOT_MAGIC && tag == type_tag::<M>()).then_some(p)
+        (magic == snapshot_key::<M>()).then_some(p)
     }
 }
 
