@@ -17,6 +17,31 @@ pub const SOGI_K: f64 = core::f64::consts::SQRT_2;
 /// Instantaneous samples beyond this magnitude (V or A) are clamped to it.
 pub const SAMPLE_LIMIT: f64 = 1.0e6;
 
+/// The square root the front end takes for the current `I = √((i_α² + i_β²)/2)`, A: the only
+/// square root of the firmware's step. The default, [`LibmSqrt`], is [`Real::sqrt`] (libm's,
+/// a software routine on the Cortex-M4F); a firmware or C-ABI crate may supply its FPU's
+/// instruction instead (`VSQRT.F32`: `embedded/firmware`, `embedded/controller-ffi`), which
+/// keeps this crate free of `unsafe` (docs/design.md §9).
+///
+/// Contract: `sqrt(x)` is IEEE 754's squareRoot of `x`, correctly rounded to nearest, for
+/// every `x ≥ +0` and `x = +∞` (the only values the front end passes: a sum of squares of
+/// finite states, which may overflow to `+∞`), so that every choice gives the same bits.
+pub trait SquareRoot<R> {
+    fn sqrt(x: R) -> R;
+}
+
+/// [`Real::sqrt`] (libm's correctly rounded square root): the default everywhere, the `f64`
+/// path's.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LibmSqrt;
+
+impl<R: Real> SquareRoot<R> for LibmSqrt {
+    #[inline(always)]
+    fn sqrt(x: R) -> R {
+        x.sqrt()
+    }
+}
+
 /// The two SOGIs' states: plain data.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FrontEndState<R> {
@@ -110,13 +135,14 @@ impl<R: Real> FrontEndState<R> {
     /// tuned to `omega_rad_s`, and returns the measurement. Non-finite samples are replaced by
     /// zero and finite ones limited to ±[`SAMPLE_LIMIT`], so the measurement stays finite.
     pub fn measure(&mut self, v: R, i: R, omega_rad_s: R, dt_s: R) -> Measurement<R> {
-        self.measure_cleaned(clean_sample(v), clean_sample(i), omega_rad_s, dt_s)
+        self.measure_cleaned::<LibmSqrt>(clean_sample(v), clean_sample(i), omega_rad_s, dt_s)
     }
 
     /// [`measure`](Self::measure) with samples that are [`clean_sample`]'s already (the DG
-    /// unit's step cleans the two samples the front end and the double loop share once).
+    /// unit's step cleans the two samples the front end and the double loop share once), and
+    /// the current's square root by `S`.
     #[inline(always)]
-    pub(crate) fn measure_cleaned(
+    pub(crate) fn measure_cleaned<S: SquareRoot<R>>(
         &mut self,
         v: R,
         i: R,
@@ -141,7 +167,7 @@ impl<R: Real> FrontEndState<R> {
                 *self = FrontEndState::default();
             }
         }
-        self.measurement()
+        self.measurement_with::<S>()
     }
 
     /// The measurement the SOGIs' states give: `I = √((i_α² + i_β²)/2)` (A),
@@ -150,10 +176,16 @@ impl<R: Real> FrontEndState<R> {
     /// differentiates them through this function, `network::ode`).
     #[inline]
     pub fn measurement(&self) -> Measurement<R> {
+        self.measurement_with::<LibmSqrt>()
+    }
+
+    /// [`measurement`](Self::measurement) with the square root `S`.
+    #[inline(always)]
+    pub fn measurement_with<S: SquareRoot<R>>(&self) -> Measurement<R> {
         let half = R::from_f64(0.5);
         let (va, vb, ia, ib) = (self.v_alpha, self.v_beta, self.i_alpha, self.i_beta);
         Measurement {
-            i_rms_a: (half * (ia * ia + ib * ib)).sqrt(),
+            i_rms_a: S::sqrt(half * (ia * ia + ib * ib)),
             p_w: half * (va * ia + vb * ib),
             q_var: half * (vb * ia - va * ib),
         }
@@ -368,6 +400,33 @@ mod tests {
             let ma = a.measure(v, i, 314.159_27, 7.8125e-5);
             let mb = before(&mut b, v, i, 314.159_27, 7.8125e-5);
             assert_eq!(bits(&a, &ma), bits(&b, &mb), "{st:?} {v:e} {i:e}");
+        }
+    }
+
+    /// `LibmSqrt` keeps the `SquareRoot` contract in f32: the correctly rounded root (that of
+    /// f64, rounded once more: exact for square roots) of every argument class the front end
+    /// passes, random bit patterns of `x ≥ 0` (subnormals included), 0 and +∞.
+    #[test]
+    fn libm_sqrt_is_correctly_rounded() {
+        let mut rng = Rng(0x5851_f42d_4c95_7f2d);
+        let xs = [
+            0.0f32,
+            f32::MIN_POSITIVE,
+            1e-45,
+            1.0,
+            2.0,
+            f32::MAX,
+            f32::INFINITY,
+        ]
+        .into_iter()
+        .chain((0..200_000).map(|_| f32::from_bits((rng.next() >> 33) as u32)));
+        for x in xs {
+            let want = libm::sqrt(x as f64) as f32;
+            assert_eq!(
+                <LibmSqrt as SquareRoot<f32>>::sqrt(x).to_bits(),
+                want.to_bits(),
+                "{x:e}"
+            );
         }
     }
 

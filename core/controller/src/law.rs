@@ -1,7 +1,7 @@
 //! The discrete-time control law of one DG.
 
 use crate::curves::Curves;
-use crate::frontend::{clean_sample, FrontEndState};
+use crate::frontend::{clean_sample, FrontEndState, LibmSqrt, SquareRoot};
 use crate::real::Real;
 
 /// Finite power measurements beyond this magnitude (W or var) are clamped to it, so that the
@@ -641,13 +641,20 @@ impl<R: Real> DgLaw<R> {
         v: R,
         i: R,
     ) -> Output<R> {
-        self.step_instantaneous_cleaned(curves, st, fe, clean_sample(v), clean_sample(i))
+        self.step_instantaneous_cleaned::<LibmSqrt>(
+            curves,
+            st,
+            fe,
+            clean_sample(v),
+            clean_sample(i),
+        )
     }
 
     /// [`step_instantaneous`](Self::step_instantaneous) with samples that are
-    /// [`clean_sample`]'s already (see [`DgUnit::step_emt`](crate::DgUnit::step_emt)).
+    /// [`clean_sample`]'s already (see [`DgUnit::step_emt`](crate::DgUnit::step_emt)), the
+    /// current's square root by `S`.
     #[inline(always)]
-    pub(crate) fn step_instantaneous_cleaned(
+    pub(crate) fn step_instantaneous_cleaned<S: SquareRoot<R>>(
         &self,
         curves: &Curves<R>,
         st: &mut DgState<R>,
@@ -660,7 +667,7 @@ impl<R: Real> DgLaw<R> {
         let p = &self.params;
         let f = self.raw_frequency(st, gain, None);
         let omega = R::TWO_PI * f.clamp_to(p.f_min_hz, p.f_max_hz);
-        let m = fe.measure_cleaned(v, i, omega, self.dt_s);
+        let m = fe.measure_cleaned::<S>(v, i, omega, self.dt_s);
         // `step_impl` (always inlined), not `step`: a firmware that runs both paths would
         // otherwise share one out-of-line `step`, and its law-only step would pay a call.
         self.step_impl(curves, st, &m, None)

@@ -49,7 +49,7 @@ mod real;
 mod unit;
 
 pub use curves::{CurveError, Curves};
-pub use frontend::{sogi_rates, FrontEndState, SAMPLE_LIMIT, SOGI_K};
+pub use frontend::{sogi_rates, FrontEndState, LibmSqrt, SquareRoot, SAMPLE_LIMIT, SOGI_K};
 pub use inner::{InnerError, InnerGains, InnerLoop, InnerSamples, InnerState};
 pub use law::{
     advance_turns, wrap_pi, DgController, DgLaw, DgState, Flags, LawError, Measurement, Output,

@@ -4,7 +4,7 @@
 //! they give the same numbers (`docs/design.md` §3.5, §3.6).
 
 use crate::curves::Curves;
-use crate::frontend::{clean_sample, FrontEndState};
+use crate::frontend::{clean_sample, FrontEndState, LibmSqrt, SquareRoot};
 use crate::inner::{InnerLoop, InnerSamples, InnerState};
 use crate::law::{DgLaw, DgState, Measurement, Output};
 use crate::linedrop::LineDrop;
@@ -105,12 +105,27 @@ impl<R: Real> DgUnit<R> {
         inner: &mut InnerState<R>,
         s: &InnerSamples<R>,
     ) -> (Output<R>, Command<R>) {
+        self.step_emt_with::<LibmSqrt>(law, curves, st, fe, inner, s)
+    }
+
+    /// [`step_emt`](Self::step_emt) with the front end's square root `S` (a firmware's FPU
+    /// instruction, [`SquareRoot`]); the same bits for every `S` that keeps its contract.
+    #[inline(always)]
+    pub fn step_emt_with<S: SquareRoot<R>>(
+        &self,
+        law: &DgLaw<R>,
+        curves: &Curves<R>,
+        st: &mut DgState<R>,
+        fe: &mut FrontEndState<R>,
+        inner: &mut InnerState<R>,
+        s: &InnerSamples<R>,
+    ) -> (Output<R>, Command<R>) {
         let cleaned = InnerSamples {
             v_o_v: clean_sample(s.v_o_v),
             i_f_a: s.i_f_a,
             i_o_a: clean_sample(s.i_o_a),
         };
-        let o = law.step_instantaneous_cleaned(curves, st, fe, cleaned.v_o_v, cleaned.i_o_a);
+        let o = law.step_instantaneous_cleaned::<S>(curves, st, fe, cleaned.v_o_v, cleaned.i_o_a);
         let c = self.emt_cleaned(inner, fe, &o, &cleaned);
         (o, c)
     }

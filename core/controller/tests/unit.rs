@@ -2,8 +2,17 @@
 
 use controller::{
     Curves, DgLaw, DgState, DgUnit, FrontEndState, InnerGains, InnerLoop, InnerSamples, InnerState,
-    LineDrop, SAMPLE_PERIOD_S,
+    LineDrop, SquareRoot, SAMPLE_PERIOD_S,
 };
+
+/// Another correctly rounded square root (through `f64`, whose double rounding is exact for
+/// square roots), standing in for a firmware's FPU instruction (`SquareRoot`).
+struct ViaF64;
+impl SquareRoot<f32> for ViaF64 {
+    fn sqrt(x: f32) -> f32 {
+        (x as f64).sqrt() as f32
+    }
+}
 
 mod common;
 use common::fixture::{params, G_W, I_A, SUM_W};
@@ -33,7 +42,7 @@ impl Rng {
 /// `step_emt`, which cleans the two samples the front end and the double loop share once,
 /// gives every output, command and state bit of `step_instantaneous` followed by `emt`, in
 /// f32 (the firmware's) with and without line-drop compensation and without a double loop,
-/// for any samples.
+/// for any samples; and so does `step_emt_with` another correct square root.
 #[test]
 fn step_emt_is_the_law_then_emt_bit_for_bit() {
     let (x, g, s) = (
@@ -65,6 +74,7 @@ fn step_emt_is_the_law_then_emt_bit_for_bit() {
             (st0, FrontEndState::default(), InnerState::default()),
             (st0, FrontEndState::default(), InnerState::default()),
         );
+        let mut c = a;
         let mut rng = Rng(0x9e37_79b9_7f4a_7c15 + d as u64);
         for k in 0..50_000 {
             let smp = InnerSamples {
@@ -73,6 +83,8 @@ fn step_emt_is_the_law_then_emt_bit_for_bit() {
                 i_o_a: rng.sample(40.0),
             };
             let (oa, ca) = unit.step_emt(&law, &curves, &mut a.0, &mut a.1, &mut a.2, &smp);
+            let (oc, cc) =
+                unit.step_emt_with::<ViaF64>(&law, &curves, &mut c.0, &mut c.1, &mut c.2, &smp);
             let ob = law.step_instantaneous(&curves, &mut b.0, &mut b.1, smp.v_o_v, smp.i_o_a);
             let cb = unit.emt(&mut b.2, &b.1, &ob, &smp);
             let words = |o: &controller::Output<f32>, c: &controller::Command<f32>| {
@@ -95,6 +107,7 @@ fn step_emt_is_the_law_then_emt_bit_for_bit() {
                 "DG {d}, sample {k}: {smp:?}"
             );
             assert_eq!(oa.flags, ob.flags, "DG {d}, sample {k}");
+            assert_eq!(words(&oa, &ca), words(&oc, &cc), "DG {d}, sample {k}");
             let state = |st: &DgState<f32>, fe: &FrontEndState<f32>, is: &InnerState<f32>| {
                 [
                     st.theta_turns,
@@ -118,6 +131,12 @@ fn step_emt_is_the_law_then_emt_bit_for_bit() {
                 "DG {d}, sample {k}"
             );
             assert_eq!(a.2.saturated, b.2.saturated);
+            assert_eq!(oa.flags, oc.flags, "DG {d}, sample {k}");
+            assert_eq!(
+                state(&a.0, &a.1, &a.2),
+                state(&c.0, &c.1, &c.2),
+                "DG {d}, sample {k}"
+            );
         }
     }
 }

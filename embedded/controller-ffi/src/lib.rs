@@ -482,6 +482,9 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 }
 
 mod unit;
+
+#[allow(unexpected_cfgs)] // `cascade_vsqrt` is build.rs's (see the module)
+mod sqrt;
 pub use unit::*;
 
 #[cfg(test)]

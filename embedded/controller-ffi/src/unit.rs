@@ -10,6 +10,7 @@ use controller::{
 use core::mem::{align_of, size_of};
 use core::ptr;
 
+use crate::sqrt::UnitSqrt;
 use crate::{check_ptr, inner, CascadeCtrl, CascadeOut};
 use crate::{CASCADE_ERR_NOT_INIT, CASCADE_ERR_PARAM, CASCADE_OK};
 
@@ -252,9 +253,14 @@ pub unsafe extern "C" fn cascade_unit_step(
         i_f_a,
         i_o_a,
     };
-    let (o, cmd) = u
-        .unit
-        .step_emt(&c.law, &c.curves, &mut c.state, &mut u.fe, &mut u.inner, &s);
+    let (o, cmd) = u.unit.step_emt_with::<UnitSqrt>(
+        &c.law,
+        &c.curves,
+        &mut c.state,
+        &mut u.fe,
+        &mut u.inner,
+        &s,
+    );
     // SAFETY: `out` and `u_v` are non-NULL, aligned (checked) and point to writable storage of
     // their types (contract); `c` and `u` are not used after this point.
     unsafe {

@@ -39,7 +39,7 @@
 
 use controller::{
     Curves, DgLaw, DgState, DgUnit, FrontEndState, InnerLoop, InnerSamples, InnerState,
-    Measurement, Output,
+    Measurement, Output, SquareRoot,
 };
 
 mod params;
@@ -88,6 +88,44 @@ pub struct Unit {
     inner: InnerState<f32>,
 }
 
+/// The Cortex-M4F's square root for the front end: one `VSQRT.F32` (14 cycles) instead of
+/// libm's software `sqrtf` (46 instructions). IEEE 754's correctly rounded square root, as the
+/// [`SquareRoot`] contract asks (the FPU runs round-to-nearest without flush-to-zero from
+/// reset), so the same bits. A two-instruction leaf function in `global_asm!`, called: rustc
+/// 1.63 refuses `asm!`'s `sreg` operands on this target (it asks for `vfp2`, which implies
+/// double precision; rust-lang/rust#159976), and an inline block through a core register and a
+/// saved s0 measured 18 instructions per unit step dearer than the call. The same code as
+/// `embedded/controller-ffi/src/sqrt.rs` (under another symbol).
+pub struct Vsqrt;
+
+core::arch::global_asm!(
+    ".section .text.cascade_firmware_vsqrtf,\"ax\",%progbits",
+    ".global cascade_firmware_vsqrtf",
+    ".type cascade_firmware_vsqrtf,%function",
+    ".thumb_func",
+    "cascade_firmware_vsqrtf:",
+    "vsqrt.f32 s0, s0",
+    "bx lr",
+    ".size cascade_firmware_vsqrtf, . - cascade_firmware_vsqrtf",
+);
+
+extern "C" {
+    /// `VSQRT.F32 s0, s0`: argument and result in s0 (AAPCS-VFP, the hard-float ABI).
+    fn cascade_firmware_vsqrtf(x: f32) -> f32;
+}
+
+impl SquareRoot<f32> for Vsqrt {
+    #[inline(always)]
+    fn sqrt(x: f32) -> f32 {
+        // SAFETY: `cascade_firmware_vsqrtf` (the `global_asm!` above) is a complete function
+        // of the AAPCS-VFP: it takes and returns an f32 in s0, writes nothing else (s0 is
+        // caller-saved; VSQRT may set FPSCR's cumulative exception bits, which no Rust code
+        // here relies on), touches no memory and no stack, and returns. The FPU is enabled by
+        // the reset handler (`rt`) before any Rust code runs.
+        unsafe { cascade_firmware_vsqrtf(x) }
+    }
+}
+
 /// The DG unit's step under test: what a DG's firmware runs at every sample, in f32 — the law
 /// through its front end, then the line-drop compensation and the double loop. Returns the
 /// law's outputs and the bridge voltage command to apply over the present sample.
@@ -101,7 +139,7 @@ pub fn cascade_unit_step_measured(
 ) -> (Output<f32>, f32) {
     let (o, c) = u
         .unit
-        .step_emt(law, curves, &mut u.st, &mut u.fe, &mut u.inner, s);
+        .step_emt_with::<Vsqrt>(law, curves, &mut u.st, &mut u.fe, &mut u.inner, s);
     (o, c.v_v)
 }
 
