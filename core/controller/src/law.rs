@@ -164,6 +164,14 @@ pub struct DgState<R> {
     /// Phase-rate term only: whether `ψ_f` holds an angle (false at start and after the
     /// apparent power fell below `PSI_MIN_POWER_PU`).
     pub psi_valid: bool,
+    /// The angular frequency of this state's output, rad/s (`DgLaw::output(st).omega_rad_s`:
+    /// `2π f` after the clamp, without a bias term), which the front end of the next sample is
+    /// tuned to in [`DgUnit::step_emt`](crate::DgUnit::step_emt): carried from the step that
+    /// made the state instead of recomputed (docs/design.md §9). Derived from the other
+    /// fields: every step and [`DgLaw::initial_state`] set it, and a state written from
+    /// outside gets it from [`DgLaw::retune`] (the C ABI's restore does so; the other paths,
+    /// [`DgLaw::step_instantaneous`] among them, recompute the frequency and do not read it).
+    pub omega_rad_s: R,
 }
 
 impl<R: Real> DgState<R> {
@@ -457,7 +465,7 @@ impl<R: Real> DgLaw<R> {
         } else {
             R::ZERO
         };
-        DgState {
+        let mut st = DgState {
             theta_turns: t,
             theta_lo_turns: R::ZERO,
             p_f_w: R::ZERO,
@@ -468,7 +476,27 @@ impl<R: Real> DgLaw<R> {
             psi_f_rad: R::ZERO,
             psi_err_rad: R::ZERO,
             psi_valid: false,
-        }
+            omega_rad_s: R::ZERO,
+        };
+        self.retune(&mut st);
+        st
+    }
+
+    /// The angular frequency the front end of the next sample is tuned to, rad/s: that of the
+    /// state's output, `2π · clamp(f_min + gain(φ)·P_f + phase-rate term, f_min, f_max)`
+    /// (computed from the state; a NaN frequency gives `f_min`).
+    #[inline(always)]
+    pub fn tuned_omega(&self, st: &DgState<R>) -> R {
+        let (gain, _) = self.gain(st.phi);
+        let p = &self.params;
+        let f = self.raw_frequency(st, gain, None);
+        R::TWO_PI * f.clamp_to(p.f_min_hz, p.f_max_hz)
+    }
+
+    /// Sets the state's carried frequency [`DgState::omega_rad_s`] from its other fields
+    /// ([`tuned_omega`](Self::tuned_omega)): for a state written from outside (a restore).
+    pub fn retune(&self, st: &mut DgState<R>) {
+        st.omega_rad_s = self.tuned_omega(st);
     }
 
     /// `h / (max(φ, φ_min) · S_base)`: Hz per W of filtered power.
@@ -589,7 +617,14 @@ impl<R: Real> DgLaw<R> {
         st.theta_lo_turns = lo;
         st.phi = phi;
         st.flags = flags;
-        self.output_with(st, gain, phi_flag, bias_hz, true)
+        let o = self.output_with(st, gain, phi_flag, bias_hz, true);
+        // The frequency the next sample's front end is tuned to: the output's, unless a bias
+        // term is in it (`tuned_omega`'s value either way).
+        st.omega_rad_s = match bias_hz {
+            None => o.omega_rad_s,
+            Some(_) => self.tuned_omega(st),
+        };
+        o
     }
 
     /// The angle `ψ = atan2(Q, P)` of a DG's own power, rad, for the phase-rate term; `None`
@@ -641,18 +676,23 @@ impl<R: Real> DgLaw<R> {
         v: R,
         i: R,
     ) -> Output<R> {
+        // The frequency from the state, not the carried `st.omega_rad_s` (the same value for
+        // any state a law made; this path also takes states written from outside).
+        let omega = self.tuned_omega(st);
         self.step_instantaneous_cleaned::<LibmSqrt>(
             curves,
             st,
             fe,
             clean_sample(v),
             clean_sample(i),
+            omega,
         )
     }
 
     /// [`step_instantaneous`](Self::step_instantaneous) with samples that are
     /// [`clean_sample`]'s already (see [`DgUnit::step_emt`](crate::DgUnit::step_emt)), the
-    /// current's square root by `S`.
+    /// current's square root by `S` and the front end tuned to `omega` (rad/s), the present
+    /// output's ([`tuned_omega`](Self::tuned_omega)).
     #[inline(always)]
     pub(crate) fn step_instantaneous_cleaned<S: SquareRoot<R>>(
         &self,
@@ -661,12 +701,8 @@ impl<R: Real> DgLaw<R> {
         fe: &mut FrontEndState<R>,
         v: R,
         i: R,
+        omega: R,
     ) -> Output<R> {
-        // Only the frequency of the present output is needed (not its sin/cos).
-        let (gain, _) = self.gain(st.phi);
-        let p = &self.params;
-        let f = self.raw_frequency(st, gain, None);
-        let omega = R::TWO_PI * f.clamp_to(p.f_min_hz, p.f_max_hz);
         let m = fe.measure_cleaned::<S>(v, i, omega, self.dt_s);
         // `step_impl` (always inlined), not `step`: a firmware that runs both paths would
         // otherwise share one out-of-line `step`, and its law-only step would pay a call.

@@ -94,7 +94,9 @@ impl<R: Real> DgUnit<R> {
     /// One whole sample of a DG in EMT fidelity and firmware: the law through its front end
     /// with `v_o` and `i_o` ([`DgLaw::step_instantaneous`]), then [`emt`](Self::emt) with the
     /// samples `s`; the law's outputs and the command. Bit for bit the two calls, with the two
-    /// samples both take cleaned once instead of twice.
+    /// samples both take cleaned once instead of twice, and the front end tuned to the
+    /// frequency `st` carries ([`DgState::omega_rad_s`]: a state from a law's step,
+    /// `initial_state` or [`DgLaw::retune`]) instead of recomputing it.
     #[inline]
     pub fn step_emt(
         &self,
@@ -125,7 +127,17 @@ impl<R: Real> DgUnit<R> {
             i_f_a: s.i_f_a,
             i_o_a: clean_sample(s.i_o_a),
         };
-        let o = law.step_instantaneous_cleaned::<S>(curves, st, fe, cleaned.v_o_v, cleaned.i_o_a);
+        // The front end tuned to the frequency the state carries from its step (`DgState::
+        // omega_rad_s`, `tuned_omega`'s value) instead of recomputed.
+        let omega = st.omega_rad_s;
+        let o = law.step_instantaneous_cleaned::<S>(
+            curves,
+            st,
+            fe,
+            cleaned.v_o_v,
+            cleaned.i_o_a,
+            omega,
+        );
         let c = self.emt_cleaned(inner, fe, &o, &cleaned);
         (o, c)
     }

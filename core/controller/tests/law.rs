@@ -1,7 +1,8 @@
 //! The control law on its own: discretisation, steady state, guards.
 
 use controller::{
-    wrap_pi, Curves, DgController, DgLaw, Flags, LawError, Params, PhaseRate, Scheme,
+    wrap_pi, Curves, DgController, DgLaw, DgState, Flags, FrontEndState, LawError, Measurement,
+    Params, PhaseRate, Scheme,
 };
 
 mod common;
@@ -378,4 +379,74 @@ fn phase_rate_rates_match_the_step() {
         (r0.dp_f_w_per_s, r0.dq_f_var_per_s)
     );
     assert_eq!(r0.dpsi_f_rad_per_s, 0.0);
+}
+
+/// The frequency a state carries for the next sample's front end (`DgState::omega_rad_s`) is
+/// `tuned_omega`'s and the output's (`output(st).omega_rad_s`), bit for bit, after
+/// `initial_state` and after every kind of step (with the phase-rate term, with a bias, both
+/// frequency clamps, bad and clamped measurements), in f64 and f32; `retune` gives it back to
+/// a state written from outside.
+#[test]
+fn the_carried_frequency_is_the_outputs() {
+    fn check<R: controller::Real>(law: &DgLaw<R>, st: &DgState<R>, what: &str) {
+        let w = st.omega_rad_s.to_f64().to_bits();
+        assert_eq!(w, law.tuned_omega(st).to_f64().to_bits(), "{what}");
+        assert_eq!(w, law.output(st).omega_rad_s.to_f64().to_bits(), "{what}");
+    }
+    fn run<R: controller::Real>(curves: &Curves<R>) {
+        let r = R::from_f64;
+        for (d, k_psi) in [(0, 0.0), (1, 0.0), (2, 0.4)] {
+            let law = DgLaw::new(
+                with_phase_rate(d, k_psi, 10.0).convert::<R>(),
+                r(1.0 / 12_800.0),
+            )
+            .unwrap();
+            let mut st = law.initial_state(curves, r(0.3));
+            check(&law, &st, "initial");
+            let mut fe = FrontEndState::default();
+            for k in 0..4_000u32 {
+                let x = k as f64;
+                // Powers through both clamps, currents through every region, bad values.
+                let m = Measurement {
+                    i_rms_a: r(match k % 97 {
+                        0 => f64::NAN,
+                        1 => -1.0,
+                        _ => 12.0 + 11.0 * (0.01 * x).sin(),
+                    }),
+                    p_w: r(match k % 89 {
+                        0 => f64::INFINITY,
+                        1 => 3e13,
+                        _ => 3e5 * (0.003 * x).sin(),
+                    }),
+                    q_var: r(200.0 * (0.002 * x).cos()),
+                };
+                match k % 3 {
+                    0 => {
+                        law.step(curves, &mut st, &m);
+                    }
+                    1 => {
+                        law.step_with_bias(curves, &mut st, &m, r(0.5 * (0.05 * x).sin()));
+                    }
+                    _ => {
+                        let v = r(150.0 * (0.02 * x).sin());
+                        law.step_instantaneous(curves, &mut st, &mut fe, v, m.i_rms_a);
+                    }
+                }
+                check(&law, &st, "step");
+            }
+            // Written from outside, garbage included: retune restores the invariant.
+            st.p_f_w = r(f64::NAN);
+            st.phi = r(0.2);
+            law.retune(&mut st);
+            check(&law, &st, "retuned");
+        }
+    }
+    let c = curves();
+    run::<f64>(&c);
+    let (x, g, s) = (
+        common::fixture::I_A.map(|v| v as f32),
+        common::fixture::G_W.map(|v| v as f32),
+        common::fixture::SUM_W.map(|v| v as f32),
+    );
+    run::<f32>(&Curves::new(&x, &g, &s).unwrap());
 }

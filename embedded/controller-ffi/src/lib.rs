@@ -196,6 +196,8 @@ impl From<CascadeState> for DgState<f32> {
             psi_f_rad: s.psi_f_rad,
             psi_err_rad: s.psi_err_rad,
             psi_valid: s.psi_valid != 0,
+            // Derived: set by `cascade_ctrl_set_state` (`DgLaw::retune`), the only user.
+            omega_rad_s: 0.0,
         }
     }
 }
@@ -457,7 +459,10 @@ pub unsafe extern "C" fn cascade_ctrl_set_state(
     };
     // SAFETY: `inner` points to a valid `Inner` in writable storage, not aliased during the
     // call (contract); a `DgState` is plain data, any values are valid.
-    unsafe { (*inner).ctrl.state = s.into() };
+    let c = unsafe { &mut (*inner).ctrl };
+    c.state = s.into();
+    // The frequency the next `cascade_unit_step` tunes its front end to, from the state.
+    c.law.retune(&mut c.state);
     CASCADE_OK
 }
 

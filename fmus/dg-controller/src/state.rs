@@ -78,7 +78,12 @@ pub(crate) fn read(m: &mut DgControllerFmu, bytes: &[u8]) -> Result<(), String> 
         psi_f_rad: s[6],
         psi_err_rad: s[7],
         psi_valid,
+        omega_rad_s: 0.0,
     };
+    // Derived (the carried tuning of `DgUnit::step_emt`), not in the format: from the state.
+    if let Some(law) = &m.law {
+        law.retune(&mut m.state);
+    }
     m.front = FrontEndState {
         v_alpha: fe[0],
         v_beta: fe[1],
