@@ -229,25 +229,27 @@ impl<R: Real> InnerLoop<R> {
         let i_ref = g.kp_v_a_per_v * e + self.two_kr * x1n + g.k_ff_i * i_o;
         let u = g.kp_i_v_per_a * (i_ref - i_f) + g.k_ff_v * v_o;
         let within = u.abs() <= g.u_max_v; // false for NaN
-        let saturated = !within;
-        let u = if saturated {
+        // The flag is stored in each branch: after the comparison that chose it (kept as a
+        // value, it was compared again at the end).
+        let u = if within {
+            st.x1 = x1n;
+            st.x2 = x2n;
+            st.saturated = false;
+            u
+        } else {
             // Conditional integration: the resonator holds while the bridge is at its limit.
+            st.saturated = true;
             if u.is_finite() {
                 u.clamp_to(-g.u_max_v, g.u_max_v)
             } else {
                 R::ZERO
             }
-        } else {
-            st.x1 = x1n;
-            st.x2 = x2n;
-            u
         };
         if !(st.x1 + st.x2).is_finite() {
             st.x1 = R::ZERO;
             st.x2 = R::ZERO;
         }
         st.u_next_v = u;
-        st.saturated = saturated;
         u_now
     }
 }
