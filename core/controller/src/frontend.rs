@@ -106,6 +106,31 @@ pub(crate) fn clean_sample<R: Real>(x: R) -> R {
     }
 }
 
+/// [`clean_sample`] of two samples, with one comparison in the common case: the sum of their
+/// squares within `lim²` means each square is (the squares are `≥ 0`, and rounding is monotone:
+/// `fl(p + q) ≥ p` for `q ≥ 0`), so both are themselves; otherwise (also for NaN and ±Inf)
+/// each is cleaned alone. The same values as two [`clean_sample`]s for every input (tested).
+#[inline(always)]
+pub(crate) fn clean_pair<R: Real>(a: R, b: R) -> (R, R) {
+    let lim = R::from_f64(SAMPLE_LIMIT);
+    if a * a + b * b <= lim * lim {
+        (a, b)
+    } else {
+        (clean_sample(a), clean_sample(b))
+    }
+}
+
+/// [`clean_pair`] for three samples.
+#[inline(always)]
+pub(crate) fn clean_triple<R: Real>(a: R, b: R, c: R) -> (R, R, R) {
+    let lim = R::from_f64(SAMPLE_LIMIT);
+    if a * a + b * b + c * c <= lim * lim {
+        (a, b, c)
+    } else {
+        (clean_sample(a), clean_sample(b), clean_sample(c))
+    }
+}
+
 /// [`clean_sample`] for a sample beyond the limits or not finite. Inlined (a call would make
 /// its callers save their registers around it) but cold, so that it stays a branch off the
 /// common path.
@@ -338,6 +363,44 @@ mod tests {
             assert_eq!(clean_sample(x).to_bits(), plain(x).to_bits(), "{x:e}");
             let y = x as f64 * 1.000_000_1;
             assert_eq!(clean_sample(y).to_bits(), plain(y).to_bits(), "{y:e}");
+        }
+    }
+
+    /// `clean_pair` and `clean_triple` (one comparison of the sum of squares) equal
+    /// `clean_sample` of each, bit for bit, in both precisions: specials, values around the
+    /// limit (sums beyond it of samples within it among them), random bit patterns.
+    #[test]
+    fn clean_pair_and_triple_equal_clean_sample_of_each() {
+        let mut rng = Rng(0x94d0_49bb_1331_11eb);
+        let pick = |rng: &mut Rng| {
+            let r = rng.next();
+            match r % 4 {
+                0 => SPECIAL[(r >> 8) as usize % SPECIAL.len()],
+                1 => 0.6e6 * ((r >> 40) as f32 / (1u64 << 24) as f32 + 0.5), // sums beyond lim²
+                _ => rng.f32(),
+            }
+        };
+        for _ in 0..200_000 {
+            let (a, b, c) = (pick(&mut rng), pick(&mut rng), pick(&mut rng));
+            let each = [a, b, c].map(|x| clean_sample(x).to_bits());
+            let (p, q) = clean_pair(a, b);
+            assert_eq!(
+                [p.to_bits(), q.to_bits()],
+                [each[0], each[1]],
+                "{a:e} {b:e}"
+            );
+            let (p, q, r) = clean_triple(a, b, c);
+            assert_eq!([p, q, r].map(f32::to_bits), each, "{a:e} {b:e} {c:e}");
+            let (a, b, c) = (a as f64 * 1.000_000_1, b as f64, c as f64 * 0.999_999_9);
+            let each = [a, b, c].map(|x| clean_sample(x).to_bits());
+            let (p, q) = clean_pair(a, b);
+            assert_eq!(
+                [p.to_bits(), q.to_bits()],
+                [each[0], each[1]],
+                "{a:e} {b:e}"
+            );
+            let (p, q, r) = clean_triple(a, b, c);
+            assert_eq!([p, q, r].map(f64::to_bits), each, "{a:e} {b:e} {c:e}");
         }
     }
 

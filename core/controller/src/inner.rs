@@ -28,7 +28,7 @@
 //! the closed-loop poles; this module only runs them. Like the law it never panics and gives
 //! finite outputs for any input.
 
-use crate::frontend::{clean_sample, tan_small};
+use crate::frontend::{clean_sample, clean_triple, tan_small};
 use crate::real::Real;
 
 /// The double loop's gains. Units in the names.
@@ -204,9 +204,8 @@ impl<R: Real> InnerLoop<R> {
         s: &InnerSamples<R>,
     ) -> R {
         let g = &self.gains;
-        let clean = clean_sample::<R>;
-        let (v_ref, v_o, i_f, i_o) = (clean(v_ref_v), s.v_o_v, clean(s.i_f_a), s.i_o_a);
-        let omega = clean(omega_rad_s);
+        let (v_ref, i_f, omega) = clean_triple(v_ref_v, s.i_f_a, omega_rad_s);
+        let (v_o, i_o) = (s.v_o_v, s.i_o_a);
         // A state restored from outside might hold anything: never apply it unchecked.
         let u_now = if st.u_next_v.abs() <= g.u_max_v {
             st.u_next_v
@@ -229,8 +228,8 @@ impl<R: Real> InnerLoop<R> {
         let i_ref = g.kp_v_a_per_v * e + self.two_kr * x1n + g.k_ff_i * i_o;
         let u = g.kp_i_v_per_a * (i_ref - i_f) + g.k_ff_v * v_o;
         let within = u.abs() <= g.u_max_v; // false for NaN
-        // The flag is stored in each branch: after the comparison that chose it (kept as a
-        // value, it was compared again at the end).
+                                           // The flag is stored in each branch: after the comparison that chose it (kept as a
+                                           // value, it was compared again at the end).
         let u = if within {
             st.x1 = x1n;
             st.x2 = x2n;

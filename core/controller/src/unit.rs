@@ -4,7 +4,7 @@
 //! they give the same numbers (`docs/design.md` §3.5, §3.6).
 
 use crate::curves::Curves;
-use crate::frontend::{clean_sample, FrontEndState, LibmSqrt, SquareRoot};
+use crate::frontend::{clean_pair, clean_sample, FrontEndState, LibmSqrt, SquareRoot};
 use crate::inner::{InnerLoop, InnerSamples, InnerState};
 use crate::law::{DgLaw, DgState, Measurement, Output};
 use crate::linedrop::LineDrop;
@@ -122,10 +122,11 @@ impl<R: Real> DgUnit<R> {
         inner: &mut InnerState<R>,
         s: &InnerSamples<R>,
     ) -> (Output<R>, Command<R>) {
+        let (v_o_v, i_o_a) = clean_pair(s.v_o_v, s.i_o_a);
         let cleaned = InnerSamples {
-            v_o_v: clean_sample(s.v_o_v),
+            v_o_v,
             i_f_a: s.i_f_a,
-            i_o_a: clean_sample(s.i_o_a),
+            i_o_a,
         };
         // The front end tuned to the frequency the state carries from its step (`DgState::
         // omega_rad_s`, `tuned_omega`'s value) instead of recomputed.
