@@ -17,6 +17,31 @@ pub const SOGI_K: f64 = core::f64::consts::SQRT_2;
 /// Instantaneous samples beyond this magnitude (V or A) are clamped to it.
 pub const SAMPLE_LIMIT: f64 = 1.0e6;
 
+/// The square root the front end takes for the current `I = √((i_α² + i_β²)/2)`, A: the only
+/// square root of the firmware's step. The default, [`LibmSqrt`], is [`Real::sqrt`] (libm's,
+/// a software routine on the Cortex-M4F); a firmware or C-ABI crate may supply its FPU's
+/// instruction instead (`VSQRT.F32`: `embedded/firmware`, `embedded/controller-ffi`), which
+/// keeps this crate free of `unsafe` (docs/design.md §9).
+///
+/// Contract: `sqrt(x)` is IEEE 754's squareRoot of `x`, correctly rounded to nearest, for
+/// every `x ≥ +0` and `x = +∞` (the only values the front end passes: a sum of squares of
+/// finite states, which may overflow to `+∞`), so that every choice gives the same bits.
+pub trait SquareRoot<R> {
+    fn sqrt(x: R) -> R;
+}
+
+/// [`Real::sqrt`] (libm's correctly rounded square root): the default everywhere, the `f64`
+/// path's.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LibmSqrt;
+
+impl<R: Real> SquareRoot<R> for LibmSqrt {
+    #[inline(always)]
+    fn sqrt(x: R) -> R {
+        x.sqrt()
+    }
+}
+
 /// The two SOGIs' states: plain data.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FrontEndState<R> {
@@ -81,6 +106,31 @@ pub(crate) fn clean_sample<R: Real>(x: R) -> R {
     }
 }
 
+/// [`clean_sample`] of two samples, with one comparison in the common case: the sum of their
+/// squares within `lim²` means each square is (the squares are `≥ 0`, and rounding is monotone:
+/// `fl(p + q) ≥ p` for `q ≥ 0`), so both are themselves; otherwise (also for NaN and ±Inf)
+/// each is cleaned alone. The same values as two [`clean_sample`]s for every input (tested).
+#[inline(always)]
+pub(crate) fn clean_pair<R: Real>(a: R, b: R) -> (R, R) {
+    let lim = R::from_f64(SAMPLE_LIMIT);
+    if a * a + b * b <= lim * lim {
+        (a, b)
+    } else {
+        (clean_sample(a), clean_sample(b))
+    }
+}
+
+/// [`clean_pair`] for three samples.
+#[inline(always)]
+pub(crate) fn clean_triple<R: Real>(a: R, b: R, c: R) -> (R, R, R) {
+    let lim = R::from_f64(SAMPLE_LIMIT);
+    if a * a + b * b + c * c <= lim * lim {
+        (a, b, c)
+    } else {
+        (clean_sample(a), clean_sample(b), clean_sample(c))
+    }
+}
+
 /// [`clean_sample`] for a sample beyond the limits or not finite. Inlined (a call would make
 /// its callers save their registers around it) but cold, so that it stays a branch off the
 /// common path.
@@ -110,13 +160,14 @@ impl<R: Real> FrontEndState<R> {
     /// tuned to `omega_rad_s`, and returns the measurement. Non-finite samples are replaced by
     /// zero and finite ones limited to ±[`SAMPLE_LIMIT`], so the measurement stays finite.
     pub fn measure(&mut self, v: R, i: R, omega_rad_s: R, dt_s: R) -> Measurement<R> {
-        self.measure_cleaned(clean_sample(v), clean_sample(i), omega_rad_s, dt_s)
+        self.measure_cleaned::<LibmSqrt>(clean_sample(v), clean_sample(i), omega_rad_s, dt_s)
     }
 
     /// [`measure`](Self::measure) with samples that are [`clean_sample`]'s already (the DG
-    /// unit's step cleans the two samples the front end and the double loop share once).
+    /// unit's step cleans the two samples the front end and the double loop share once), and
+    /// the current's square root by `S`.
     #[inline(always)]
-    pub(crate) fn measure_cleaned(
+    pub(crate) fn measure_cleaned<S: SquareRoot<R>>(
         &mut self,
         v: R,
         i: R,
@@ -141,7 +192,7 @@ impl<R: Real> FrontEndState<R> {
                 *self = FrontEndState::default();
             }
         }
-        self.measurement()
+        self.measurement_with::<S>()
     }
 
     /// The measurement the SOGIs' states give: `I = √((i_α² + i_β²)/2)` (A),
@@ -150,10 +201,16 @@ impl<R: Real> FrontEndState<R> {
     /// differentiates them through this function, `network::ode`).
     #[inline]
     pub fn measurement(&self) -> Measurement<R> {
+        self.measurement_with::<LibmSqrt>()
+    }
+
+    /// [`measurement`](Self::measurement) with the square root `S`.
+    #[inline(always)]
+    pub fn measurement_with<S: SquareRoot<R>>(&self) -> Measurement<R> {
         let half = R::from_f64(0.5);
         let (va, vb, ia, ib) = (self.v_alpha, self.v_beta, self.i_alpha, self.i_beta);
         Measurement {
-            i_rms_a: (half * (ia * ia + ib * ib)).sqrt(),
+            i_rms_a: S::sqrt(half * (ia * ia + ib * ib)),
             p_w: half * (va * ia + vb * ib),
             q_var: half * (vb * ia - va * ib),
         }
@@ -309,6 +366,44 @@ mod tests {
         }
     }
 
+    /// `clean_pair` and `clean_triple` (one comparison of the sum of squares) equal
+    /// `clean_sample` of each, bit for bit, in both precisions: specials, values around the
+    /// limit (sums beyond it of samples within it among them), random bit patterns.
+    #[test]
+    fn clean_pair_and_triple_equal_clean_sample_of_each() {
+        let mut rng = Rng(0x94d0_49bb_1331_11eb);
+        let pick = |rng: &mut Rng| {
+            let r = rng.next();
+            match r % 4 {
+                0 => SPECIAL[(r >> 8) as usize % SPECIAL.len()],
+                1 => 0.6e6 * ((r >> 40) as f32 / (1u64 << 24) as f32 + 0.5), // sums beyond lim²
+                _ => rng.f32(),
+            }
+        };
+        for _ in 0..200_000 {
+            let (a, b, c) = (pick(&mut rng), pick(&mut rng), pick(&mut rng));
+            let each = [a, b, c].map(|x| clean_sample(x).to_bits());
+            let (p, q) = clean_pair(a, b);
+            assert_eq!(
+                [p.to_bits(), q.to_bits()],
+                [each[0], each[1]],
+                "{a:e} {b:e}"
+            );
+            let (p, q, r) = clean_triple(a, b, c);
+            assert_eq!([p, q, r].map(f32::to_bits), each, "{a:e} {b:e} {c:e}");
+            let (a, b, c) = (a as f64 * 1.000_000_1, b as f64, c as f64 * 0.999_999_9);
+            let each = [a, b, c].map(|x| clean_sample(x).to_bits());
+            let (p, q) = clean_pair(a, b);
+            assert_eq!(
+                [p.to_bits(), q.to_bits()],
+                [each[0], each[1]],
+                "{a:e} {b:e}"
+            );
+            let (p, q, r) = clean_triple(a, b, c);
+            assert_eq!([p, q, r].map(f64::to_bits), each, "{a:e} {b:e} {c:e}");
+        }
+    }
+
     /// `measure` with the SOGI states' check on their sum first gives the same measurement and
     /// state, bit for bit, as with the four checks it replaced, for any state (also finite
     /// values whose sum overflows) and samples.
@@ -368,6 +463,33 @@ mod tests {
             let ma = a.measure(v, i, 314.159_27, 7.8125e-5);
             let mb = before(&mut b, v, i, 314.159_27, 7.8125e-5);
             assert_eq!(bits(&a, &ma), bits(&b, &mb), "{st:?} {v:e} {i:e}");
+        }
+    }
+
+    /// `LibmSqrt` keeps the `SquareRoot` contract in f32: the correctly rounded root (that of
+    /// f64, rounded once more: exact for square roots) of every argument class the front end
+    /// passes, random bit patterns of `x ≥ 0` (subnormals included), 0 and +∞.
+    #[test]
+    fn libm_sqrt_is_correctly_rounded() {
+        let mut rng = Rng(0x5851_f42d_4c95_7f2d);
+        let xs = [
+            0.0f32,
+            f32::MIN_POSITIVE,
+            1e-45,
+            1.0,
+            2.0,
+            f32::MAX,
+            f32::INFINITY,
+        ]
+        .into_iter()
+        .chain((0..200_000).map(|_| f32::from_bits((rng.next() >> 33) as u32)));
+        for x in xs {
+            let want = libm::sqrt(x as f64) as f32;
+            assert_eq!(
+                <LibmSqrt as SquareRoot<f32>>::sqrt(x).to_bits(),
+                want.to_bits(),
+                "{x:e}"
+            );
         }
     }
 

@@ -4,7 +4,7 @@
 //! they give the same numbers (`docs/design.md` §3.5, §3.6).
 
 use crate::curves::Curves;
-use crate::frontend::{clean_sample, FrontEndState};
+use crate::frontend::{clean_pair, clean_sample, FrontEndState, LibmSqrt, SquareRoot};
 use crate::inner::{InnerLoop, InnerSamples, InnerState};
 use crate::law::{DgLaw, DgState, Measurement, Output};
 use crate::linedrop::LineDrop;
@@ -94,7 +94,9 @@ impl<R: Real> DgUnit<R> {
     /// One whole sample of a DG in EMT fidelity and firmware: the law through its front end
     /// with `v_o` and `i_o` ([`DgLaw::step_instantaneous`]), then [`emt`](Self::emt) with the
     /// samples `s`; the law's outputs and the command. Bit for bit the two calls, with the two
-    /// samples both take cleaned once instead of twice.
+    /// samples both take cleaned once instead of twice, and the front end tuned to the
+    /// frequency `st` carries ([`DgState::omega_rad_s`]: a state from a law's step,
+    /// `initial_state` or [`DgLaw::retune`]) instead of recomputing it.
     #[inline]
     pub fn step_emt(
         &self,
@@ -105,12 +107,38 @@ impl<R: Real> DgUnit<R> {
         inner: &mut InnerState<R>,
         s: &InnerSamples<R>,
     ) -> (Output<R>, Command<R>) {
+        self.step_emt_with::<LibmSqrt>(law, curves, st, fe, inner, s)
+    }
+
+    /// [`step_emt`](Self::step_emt) with the front end's square root `S` (a firmware's FPU
+    /// instruction, [`SquareRoot`]); the same bits for every `S` that keeps its contract.
+    #[inline(always)]
+    pub fn step_emt_with<S: SquareRoot<R>>(
+        &self,
+        law: &DgLaw<R>,
+        curves: &Curves<R>,
+        st: &mut DgState<R>,
+        fe: &mut FrontEndState<R>,
+        inner: &mut InnerState<R>,
+        s: &InnerSamples<R>,
+    ) -> (Output<R>, Command<R>) {
+        let (v_o_v, i_o_a) = clean_pair(s.v_o_v, s.i_o_a);
         let cleaned = InnerSamples {
-            v_o_v: clean_sample(s.v_o_v),
+            v_o_v,
             i_f_a: s.i_f_a,
-            i_o_a: clean_sample(s.i_o_a),
+            i_o_a,
         };
-        let o = law.step_instantaneous_cleaned(curves, st, fe, cleaned.v_o_v, cleaned.i_o_a);
+        // The front end tuned to the frequency the state carries from its step (`DgState::
+        // omega_rad_s`, `tuned_omega`'s value) instead of recomputed.
+        let omega = st.omega_rad_s;
+        let o = law.step_instantaneous_cleaned::<S>(
+            curves,
+            st,
+            fe,
+            cleaned.v_o_v,
+            cleaned.i_o_a,
+            omega,
+        );
         let c = self.emt_cleaned(inner, fe, &o, &cleaned);
         (o, c)
     }
