@@ -248,6 +248,20 @@ pub struct EventUpdate {
     pub next_event_time: Option<f64>,
 }
 
+/// [`Fmi2Model::get_reals`]'s default: [`Fmi2Model::get_real`] for each of `vrs` in turn, to
+/// the first failure (for an override's paths that need no more).
+pub fn reals_one_by_one<M: Fmi2Model>(
+    model: &mut M,
+    vrs: &[u32],
+    out: &mut [f64],
+    log: &Logger,
+) -> Result<(), (usize, String)> {
+    for (k, (vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
+        *slot = model.get_real(*vr, log).map_err(|e| (k, e))?;
+    }
+    Ok(())
+}
+
 /// A model exported as an FMI 2.0 Co-Simulation FMU.
 ///
 /// The layer calls these methods only in states where the standard allows the corresponding
@@ -371,10 +385,7 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
         out: &mut [f64],
         log: &Logger,
     ) -> Result<(), (usize, String)> {
-        for (k, (vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
-            *slot = self.get_real(*vr, log).map_err(|e| (k, e))?;
-        }
-        Ok(())
+        reals_one_by_one(self, vrs, out, log)
     }
 
     /// Sets the Real variables `vrs` to `values`, in order, for one `fmi2SetReal` when

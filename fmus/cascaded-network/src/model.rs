@@ -411,10 +411,7 @@ impl Fmi2Model for CascadedNetworkFmu {
     ) -> Result<(), (usize, String)> {
         let solved = self.me.is_none() && !(self.model.is_none() && self.stale);
         if !solved {
-            for (k, (vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
-                *slot = self.get_real(*vr, log).map_err(|e| (k, e))?;
-            }
-            return Ok(());
+            return fmi_export::model::reals_one_by_one(self, vrs, out, log);
         }
         for (k, (vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
             *slot = self

@@ -4,31 +4,11 @@
 //! solve, stepping, Model Exchange): the same values, the same refusal at the same index, and
 //! the same model afterwards.
 
-use cascaded_network::{vr, CascadedNetworkFmu, NetworkDefaults, NETWORK_FILE};
-use fmi_export::model::{BaseType, Causality, Fmi2Model, InstantiateArgs, Variability};
+mod common;
+use cascaded_network::{vr, CascadedNetworkFmu};
+use common::{instance, resources};
+use fmi_export::model::{BaseType, Causality, Fmi2Model, Variability};
 use fmi_export::{Kind, Logger};
-
-fn resources() -> std::path::PathBuf {
-    let cfg = design::Config::from_toml_str(include_str!("../../../examples/paper.toml")).unwrap();
-    let dir = std::env::temp_dir().join(format!("cn-batched-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let d = NetworkDefaults::from_config(&cfg).unwrap();
-    std::fs::write(dir.join(NETWORK_FILE), d.to_json()).unwrap();
-    dir
-}
-
-fn instance(dir: &std::path::Path, kind: Kind) -> CascadedNetworkFmu {
-    let args = InstantiateArgs {
-        instance_name: "t",
-        resource_dir: Some(dir),
-        resource_location: None,
-        guid: "",
-        visible: false,
-        logging_on: false,
-        kind,
-    };
-    CascadedNetworkFmu::instantiate(&args, &Logger::silent("t")).unwrap()
-}
 
 /// Every Real value reference of the model, and the Real inputs (settable while stepping).
 fn real_vrs(m: &CascadedNetworkFmu) -> (Vec<u32>, Vec<u32>) {
@@ -122,7 +102,7 @@ fn cases(inputs: &[u32]) -> Vec<(Vec<u32>, Vec<f64>)> {
 }
 
 fn run(kind: Kind) {
-    let dir = resources();
+    let (dir, _) = resources("batched");
     let log = Logger::silent("t");
     let (mut a, mut b) = (instance(&dir, kind), instance(&dir, kind));
     let (all, inputs) = real_vrs(&a);

@@ -5,33 +5,13 @@
 //! its own derivatives and outputs; its FMU state round-trips; and the phasor fidelity gives
 //! the Co-Simulation phasor outputs and directional derivatives with the states standing still.
 
+mod common;
 use cascaded_network::me::{DERIVATIVE_VR, STATE_VR};
-use cascaded_network::{vr, CascadedNetworkFmu, NetworkDefaults, NETWORK_FILE};
-use fmi_export::model::{Fmi2Model, InstantiateArgs, StepOutcome};
+use cascaded_network::{vr, CascadedNetworkFmu};
+use common::{instance, resources};
+use fmi_export::model::{Fmi2Model, StepOutcome};
 use fmi_export::{Kind, Logger};
 use std::f64::consts::TAU;
-
-fn resources(tag: &str) -> (std::path::PathBuf, NetworkDefaults) {
-    let cfg = design::Config::from_toml_str(include_str!("../../../examples/paper.toml")).unwrap();
-    let dir = std::env::temp_dir().join(format!("cn-me-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let d = NetworkDefaults::from_config(&cfg).unwrap();
-    std::fs::write(dir.join(NETWORK_FILE), d.to_json()).unwrap();
-    (dir, d)
-}
-
-fn instance(dir: &std::path::Path, kind: Kind) -> CascadedNetworkFmu {
-    let args = InstantiateArgs {
-        instance_name: "t",
-        resource_dir: Some(dir),
-        resource_location: None,
-        guid: "",
-        visible: false,
-        logging_on: false,
-        kind,
-    };
-    CascadedNetworkFmu::instantiate(&args, &Logger::silent("t")).unwrap()
-}
 
 const DT: f64 = 1.0 / 12800.0;
 
