@@ -31,6 +31,15 @@ fn is_finite(x: f64) -> bool {
     x.abs() < f64::INFINITY
 }
 
+/// `0 < x < ∞` (a NaN is neither) as one subtraction and one comparison: `x − x` is 0 for a
+/// finite `x` and NaN for ±∞ and NaN, which fail any comparison. LLVM turns the plain
+/// `x > 0.0 && x < ∞` into a class test on the bits: 17 instructions where this is 4.
+#[inline(always)]
+#[allow(clippy::eq_op)] // `x - x` is the point: 0 or NaN
+fn positive_and_finite(x: f64) -> bool {
+    x > x - x
+}
+
 /// [`time_tolerance`] for an `h > 0` that is a number (the step's checks have made sure):
 /// `max` then needs no NaN handling, and a plain select gives the same value for every `t`
 /// (a NaN `t` gives `h`, as `f64::max` does).
@@ -833,9 +842,7 @@ impl<M: Fmi2Model> Instance<M> {
     // ----- stepping ----------------------------------------------------------------------------
 
     pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Result<Status, String> {
-        // Two comparisons each (a NaN fails both): `is_finite` and `> 0` compile to integer
-        // tests of the bits, a dozen instructions more per call.
-        if !(h > 0.0 && h < f64::INFINITY) {
+        if !positive_and_finite(h) {
             return Err(format!(
                 "communicationStepSize must be finite and > 0, got {h}"
             ));
@@ -1116,6 +1123,33 @@ mod tests {
         VariableInfo {
             fmi3_array: array,
             ..VariableInfo::new(name, vr, BaseType::Real, C::Input, V::Continuous)
+        }
+    }
+
+    #[test]
+    fn positive_and_finite_is_the_two_comparisons() {
+        let special = [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            1.0,
+            -1.0,
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            1.0 / 12800.0,
+        ];
+        for x in special {
+            assert_eq!(
+                positive_and_finite(x),
+                x > 0.0 && x < f64::INFINITY,
+                "{x:e}"
+            );
         }
     }
 
