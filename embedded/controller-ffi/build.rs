@@ -1,5 +1,5 @@
 //! Sets `cascade_vsqrt` on hard-float ARM targets (`…eabihf`: VFPv2 or later, whose every
-//! version has `VSQRT.F32`), where `src/vsqrt.rs` gives the DG unit's front end the FPU's
+//! version has `VSQRT.F32`), where `src/sqrt.rs` gives the DG unit's front end the FPU's
 //! square root instead of libm's software one (the same correctly rounded bits).
 
 fn main() {
