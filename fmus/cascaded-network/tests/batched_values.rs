@@ -102,7 +102,8 @@ fn cases(inputs: &[u32]) -> Vec<(Vec<u32>, Vec<f64>)> {
 }
 
 fn run(kind: Kind) {
-    let (dir, _) = resources("batched");
+    // One folder per test: the two tests run in parallel, and each writes its file.
+    let (dir, _) = resources(&format!("batched-{kind:?}"));
     let log = Logger::silent("t");
     let (mut a, mut b) = (instance(&dir, kind), instance(&dir, kind));
     let (all, inputs) = real_vrs(&a);
