@@ -375,10 +375,10 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
 
     /// The values of the Real variables `vrs` into `out` (as long as `vrs`), for one
     /// `fmi2GetReal` when [`BATCHED_REALS`](Self::BATCHED_REALS): the layer has checked that
-    /// each exists. The default asks
-    /// [`get_real`](Self::get_real) for each in turn; a model whose getter does work per call
-    /// that one call needs only once (a check of its mode, say) does it once here. `Err((k,
-    /// why))`: `vrs[k]` failed (the values before it may have been written).
+    /// each exists. The default asks [`get_real`](Self::get_real) for each in turn; a model
+    /// whose getter does work per call that one call needs only once (a check of its mode,
+    /// say) does it once here. `Err((k, why))`: `vrs[k]` failed (the values before it may have
+    /// been written).
     fn get_reals(
         &mut self,
         vrs: &[u32],
@@ -389,10 +389,10 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     }
 
     /// Sets the Real variables `vrs` to `values`, in order, for one `fmi2SetReal` when
-    /// [`BATCHED_REALS`](Self::BATCHED_REALS) (permission already checked for every one). The default calls [`set_real`](Self::set_real) for each
-    /// and stops at the first refusal; an override must do the same: the values before a
-    /// refused one are set, it and those after it are not. `Err((k, why))`: `vrs[k]` was
-    /// refused.
+    /// [`BATCHED_REALS`](Self::BATCHED_REALS) (permission already checked for every one). The
+    /// default calls [`set_real`](Self::set_real) for each and stops at the first refusal; an
+    /// override must do the same: the values before a refused one are set, it and those after
+    /// it are not. `Err((k, why))`: `vrs[k]` was refused.
     fn set_reals(
         &mut self,
         vrs: &[u32],

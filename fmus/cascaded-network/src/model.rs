@@ -263,6 +263,18 @@ impl CascadedNetworkFmu {
     }
 }
 
+/// Why `get_real` / `get_reals` found no Real variable at `vr`.
+#[cold]
+fn no_real(vr: u32) -> String {
+    format!("no Real variable with value reference {vr}")
+}
+
+/// Why `set_real` / `set_reals` could not set `vr`.
+#[cold]
+fn not_settable_real(vr: u32) -> String {
+    format!("Real variable {vr} cannot be set")
+}
+
 impl Fmi2Model for CascadedNetworkFmu {
     const MODEL_IDENTIFIER: &'static str = "CascadedNetwork";
     /// Not used: the GUID depends on `resources/network.json`.
@@ -386,14 +398,13 @@ impl Fmi2Model for CascadedNetworkFmu {
                 return Err(format!("no initial value: {e}"));
             }
         }
-        self.table_get_real(vr)
-            .ok_or_else(|| format!("no Real variable with value reference {vr}"))
+        self.table_get_real(vr).ok_or_else(|| no_real(vr))
     }
 
     fn set_real(&mut self, vr: u32, value: f64, _log: &Logger) -> Result<(), String> {
         let r = self
             .table_set_real(vr, value)
-            .unwrap_or_else(|| Err(format!("Real variable {vr} cannot be set")));
+            .unwrap_or_else(|| Err(not_settable_real(vr)));
         self.stale |= r.is_ok();
         if let Some(me) = &mut self.me {
             me.touch();
@@ -414,9 +425,7 @@ impl Fmi2Model for CascadedNetworkFmu {
             return fmi_export::model::reals_one_by_one(self, vrs, out, log);
         }
         for (k, (vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
-            *slot = self
-                .table_get_real(*vr)
-                .ok_or_else(|| (k, format!("no Real variable with value reference {vr}")))?;
+            *slot = self.table_get_real(*vr).ok_or_else(|| (k, no_real(*vr)))?;
         }
         Ok(())
     }
@@ -439,7 +448,7 @@ impl Fmi2Model for CascadedNetworkFmu {
                     break;
                 }
                 None => {
-                    r = Err((k, format!("Real variable {vr} cannot be set")));
+                    r = Err((k, not_settable_real(*vr)));
                     break;
                 }
             }
