@@ -49,6 +49,62 @@ fn finite_time_tolerance(t: f64, h: f64) -> f64 {
     TIME_RELATIVE_TOLERANCE * if a > h { a } else { h }
 }
 
+/// Where a step from `t` of size `h` ends, if an FMU at time `now` (with `stop`, if defined)
+/// may take it: `h` finite and positive, `t` finite and within the tolerance of `now`, the end
+/// finite and not after `stop` beyond the tolerance. `None`: [`step_refusal`] says why. The
+/// one predicate of both `fmi2DoStep` paths (the fast one of `raw::do_step` and the checked
+/// [`Instance::do_step`]).
+#[inline(always)]
+pub(crate) fn step_end(now: f64, stop: Option<f64>, t: f64, h: f64) -> Option<f64> {
+    if !positive_and_finite(h) || !is_finite(t) {
+        return None;
+    }
+    if (t - now).abs() > finite_time_tolerance(now, h) {
+        return None;
+    }
+    let end = t + h;
+    // `t` finite and `h` finite and positive: `end` is finite or +inf.
+    if end == f64::INFINITY {
+        return None;
+    }
+    match stop {
+        Some(stop) if end > stop + finite_time_tolerance(stop, h) => None,
+        _ => Some(end),
+    }
+}
+
+/// Why [`step_end`] refuses a step (`None`: it does not), condition by condition in its
+/// order (out of line).
+#[cold]
+#[inline(never)]
+pub(crate) fn step_refusal(now: f64, stop: Option<f64>, t: f64, h: f64) -> Option<String> {
+    if !positive_and_finite(h) {
+        return Some(format!(
+            "communicationStepSize must be finite and > 0, got {h}"
+        ));
+    }
+    if !is_finite(t) {
+        return Some(format!("currentCommunicationPoint must be finite, got {t}"));
+    }
+    let tol = finite_time_tolerance(now, h);
+    if (t - now).abs() > tol {
+        return Some(format!(
+            "currentCommunicationPoint = {t:?} does not match the FMU's time {now:?} (difference {:e}, tolerance {tol:e}); the step from {now:?} has not been taken or was already taken",
+            t - now
+        ));
+    }
+    let end = t + h;
+    if end == f64::INFINITY {
+        return Some(format!("the step would end at {end}"));
+    }
+    match stop {
+        Some(stop) if end > stop + finite_time_tolerance(stop, h) => Some(format!(
+            "the step [{t:?}, {end:?}] ends after stopTime = {stop:?}"
+        )),
+        _ => None,
+    }
+}
+
 impl Api {
     /// The interface's name of a base type (FMI 3.0: `Float64`, `Int32`, `Boolean`, `String`).
     pub(crate) const fn type_name(self, ty: BaseType) -> &'static str {
@@ -212,6 +268,33 @@ impl VarIndex {
     #[inline]
     pub(crate) fn known(&self, ty: BaseType, vr: u32) -> bool {
         self.entry(ty, vr).len > 0
+    }
+
+    /// Whether every one of `vrs` exists with this base type, the map (or the bisection)
+    /// chosen once for all of them.
+    #[inline(always)]
+    pub(crate) fn all_known(&self, ty: BaseType, vrs: &[u32]) -> bool {
+        match &self.dense[type_slot(ty)] {
+            Some(map) => vrs
+                .iter()
+                .all(|&vr| map.get(vr as usize).is_some_and(|e| e.len > 0)),
+            None => vrs.iter().all(|&vr| self.known(ty, vr)),
+        }
+    }
+
+    /// Whether every one of `vrs` exists with this base type and may be set in `state` (some
+    /// alias may), the map (or the bisection) chosen once for all of them.
+    #[inline(always)]
+    pub(crate) fn all_settable(&self, ty: BaseType, vrs: &[u32], state: State) -> bool {
+        let bit = state.bit();
+        match &self.dense[type_slot(ty)] {
+            Some(map) => vrs
+                .iter()
+                .all(|&vr| map.get(vr as usize).is_some_and(|e| e.settable & bit != 0)),
+            None => vrs
+                .iter()
+                .all(|&vr| self.settable(ty, vr, state) == Some(true)),
+        }
     }
 
     /// `Some(true)` if the variable exists and some alias may be set in `state`, `Some(false)`
@@ -431,6 +514,20 @@ impl<M: Fmi2Model> Instance<M> {
             Some(vr) => Err(unknown_vr(self.ctor.api, ty, *vr)),
             None => Ok(()),
         }
+    }
+
+    /// Whether every value reference exists ([`check_known`](Self::check_known) without the
+    /// message).
+    #[inline(always)]
+    pub(crate) fn all_known(&self, ty: BaseType, vrs: &[u32]) -> bool {
+        self.index.all_known(ty, vrs)
+    }
+
+    /// Whether every value reference exists and may be set now
+    /// ([`check_settable`](Self::check_settable) without the message).
+    #[inline(always)]
+    pub(crate) fn all_settable(&self, ty: BaseType, vrs: &[u32]) -> bool {
+        self.index.all_settable(ty, vrs, self.layer.state)
     }
 
     /// Checks that every value reference exists and may be set now.
@@ -680,6 +777,16 @@ impl<M: Fmi2Model> Instance<M> {
 
     pub(crate) fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<Status, String> {
         self.check_known(BaseType::Real, vrs)?;
+        self.get_real_known(vrs, out)
+    }
+
+    /// [`get_real`](Self::get_real) once every value reference is known to exist.
+    #[inline(always)]
+    pub(crate) fn get_real_known(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [f64],
+    ) -> Result<Status, String> {
         if !M::BATCHED_REALS {
             for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
                 *slot = self
@@ -788,6 +895,16 @@ impl<M: Fmi2Model> Instance<M> {
 
     pub(crate) fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<Status, String> {
         self.check_settable(BaseType::Real, vrs)?;
+        self.set_real_settable(vrs, values)
+    }
+
+    /// [`set_real`](Self::set_real) once every value reference is known to be settable now.
+    #[inline(always)]
+    pub(crate) fn set_real_settable(
+        &mut self,
+        vrs: &[u32],
+        values: &[f64],
+    ) -> Result<Status, String> {
         if !M::BATCHED_REALS {
             for (vr, v) in vrs.iter().zip(values) {
                 self.model
@@ -841,36 +958,30 @@ impl<M: Fmi2Model> Instance<M> {
 
     // ----- stepping ----------------------------------------------------------------------------
 
+    /// [`step_end`] at this instance's time and stop time.
+    #[inline(always)]
+    pub(crate) fn step_end(&self, t: f64, h: f64) -> Option<f64> {
+        step_end(self.layer.time, self.layer.stop_time, t, h)
+    }
+
     pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Result<Status, String> {
-        if !positive_and_finite(h) {
-            return Err(format!(
-                "communicationStepSize must be finite and > 0, got {h}"
-            ));
-        }
-        if !is_finite(t) {
-            return Err(format!("currentCommunicationPoint must be finite, got {t}"));
-        }
-        let now = self.layer.time;
-        let tol = finite_time_tolerance(now, h);
-        if (t - now).abs() > tol {
-            return Err(format!(
-                "currentCommunicationPoint = {t:?} does not match the FMU's time {now:?} (difference {:e}, tolerance {tol:e}); the step from {now:?} has not been taken or was already taken",
-                t - now
-            ));
-        }
-        let end = t + h;
-        // `t` finite and `h` finite and positive: `end` is finite or +inf.
-        if end == f64::INFINITY {
-            return Err(format!("the step would end at {end}"));
-        }
-        if let Some(stop) = self.layer.stop_time {
-            if end > stop + finite_time_tolerance(stop, h) {
-                return Err(format!(
-                    "the step [{t:?}, {end:?}] ends after stopTime = {stop:?}"
-                ));
-            }
-        }
-        match self.model.do_step(t, h, &self.logger) {
+        let Some(end) = self.step_end(t, h) else {
+            return Err(step_refusal(self.layer.time, self.layer.stop_time, t, h)
+                .unwrap_or_else(|| "the step was refused".into()));
+        };
+        let outcome = self.model.do_step(t, h, &self.logger);
+        self.step_taken(t, end, outcome)
+    }
+
+    /// What the model's step means for the instance: the time reached, the state, the status.
+    #[inline(always)]
+    pub(crate) fn step_taken(
+        &mut self,
+        t: f64,
+        end: f64,
+        outcome: StepOutcome,
+    ) -> Result<Status, String> {
+        match outcome {
             StepOutcome::Completed => {
                 self.layer.time = end;
                 Ok(Status::Ok)
@@ -1124,6 +1235,66 @@ mod tests {
             fmi3_array: array,
             ..VariableInfo::new(name, vr, BaseType::Real, C::Input, V::Continuous)
         }
+    }
+
+    /// The fast path's predicate and the checked path's reasons agree: a step is refused
+    /// exactly when a reason is given, and an admitted one ends at `t + h`.
+    #[test]
+    fn step_end_and_step_refusal_agree() {
+        let times = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-300,
+            1e300,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1.0 + 1e-10,
+            1.0 - 1e-10,
+            1.0 + 1e-8,
+            3.0,
+        ];
+        let steps = [
+            1.0 / 12800.0,
+            1.0,
+            2.0,
+            0.0,
+            -1.0,
+            5e-324,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let stops = [None, Some(1.0), Some(2.0), Some(3.0), Some(f64::MAX)];
+        let mut admitted = 0;
+        for &now in &times[..9] {
+            for &t in &times {
+                for &h in &steps {
+                    for &stop in &stops {
+                        let end = step_end(now, stop, t, h);
+                        let why = step_refusal(now, stop, t, h);
+                        assert_eq!(
+                            end.is_none(),
+                            why.is_some(),
+                            "now {now}, t {t}, h {h}, stop {stop:?}: {why:?}"
+                        );
+                        if let Some(end) = end {
+                            assert_eq!(end, t + h);
+                            admitted += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            admitted > 20,
+            "only {admitted} steps admitted: the grid tests little"
+        );
     }
 
     #[test]

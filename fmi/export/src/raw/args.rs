@@ -120,6 +120,31 @@ pub(super) unsafe fn output<'a, T>(
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
 }
 
+/// The fast paths' test of a call's two arrays (`fmi2GetReal`'s and `fmi2SetReal`'s `vr[]`
+/// and `value[]`): at least one element, both non-NULL and aligned, the length one
+/// [`input`]/[`output`] accept, and (if `disjoint_too`) not overlapping. True only where the
+/// checked path accepts the arrays; the converse need not hold (`n == 0` takes the checked
+/// path).
+///
+/// The overlap test is one subtraction and one comparison: with `d = b − a` (wrapping), `b`
+/// lies at or after `a`'s end when `d ≥ n·|A|`, and `a` at or after `b`'s end when
+/// `−d ≥ n·|B|`; both at once are `d − n·|A| ≤ −n·(|A| + |B|)` (wrapping), exact for arrays
+/// that exist, which cannot wrap around the address space ([`disjoint`] saturates instead;
+/// the unit tests compare the two).
+#[inline(always)]
+pub(super) fn plain_arrays<A, B>(a: *const A, b: *const B, n: usize, disjoint_too: bool) -> bool {
+    let (sa, sb) = (size_of::<A>(), size_of::<B>());
+    // `fits` for both: n·(|A| + |B|) ≤ isize::MAX, so the products below do not wrap.
+    let ok = n.wrapping_sub(1) < isize::MAX as usize / (sa + sb).max(1)
+        && non_null_and_aligned(a as usize, std::mem::align_of::<A>())
+        && non_null_and_aligned(b as usize, std::mem::align_of::<B>());
+    if !ok || !disjoint_too {
+        return ok;
+    }
+    let d = (b as usize).wrapping_sub(a as usize);
+    d.wrapping_sub(n * sa) <= (n * (sa + sb)).wrapping_neg()
+}
+
 /// Byte range of an array argument, for overlap checks.
 #[inline]
 pub(super) fn span<T>(p: *const T, n: usize) -> (usize, usize) {
@@ -187,6 +212,49 @@ mod tests {
         assert!(disjoint(span(p, 2), "o", &[(span(p.wrapping_add(2), 2), "i")]).is_ok());
         assert!(disjoint(span(p, 3), "o", &[(span(p.wrapping_add(2), 2), "i")]).is_err());
         assert!(disjoint(span(p, 0), "o", &[(span(p, 2), "i")]).is_ok());
+    }
+
+    /// The fast paths' array test accepts only what the checked path accepts, and (for arrays
+    /// that do not wrap around the address space) all of it but the empty case.
+    #[test]
+    fn plain_arrays_agrees_with_the_checked_path() {
+        let buf = [0u64; 64];
+        let base = buf.as_ptr() as usize;
+        for n in [0usize, 1, 2, 3, 5, 8, 17] {
+            for off_a in (0..64).step_by(4) {
+                for off_b in (0..64).step_by(4) {
+                    let a = (base + off_a) as *const u32;
+                    let b = (base + off_b) as *const f64;
+                    // SAFETY: NULL, alignment and length are checked before any access, and the
+                    // slices are never formed (only the checks run).
+                    let checked = unsafe {
+                        input(a, n, "a").is_ok()
+                            && check(b, n, "b").is_ok()
+                            && disjoint(span(b, n), "b", &[(span(a, n), "a")]).is_ok()
+                    };
+                    let fast = plain_arrays(a, b, n, true);
+                    assert!(!fast || checked, "n {n}, a +{off_a}, b +{off_b}");
+                    if n > 0 {
+                        assert_eq!(fast, checked, "n {n}, a +{off_a}, b +{off_b}");
+                    }
+                    // SAFETY: as above.
+                    let checked_any =
+                        unsafe { input(a, n, "a").is_ok() } && check(b, n, "b").is_ok();
+                    assert_eq!(plain_arrays(a, b, n, false), n > 0 && checked_any);
+                }
+            }
+        }
+        let a = buf.as_ptr() as *const u32;
+        assert!(!plain_arrays(
+            std::ptr::null::<u32>(),
+            buf.as_ptr(),
+            1,
+            true
+        ));
+        assert!(!plain_arrays(a, std::ptr::null::<f64>(), 1, false));
+        assert!(!plain_arrays(a, (base + 4) as *const f64, 1, false));
+        assert!(!plain_arrays(a, buf.as_ptr(), usize::MAX / 8, false));
+        assert!(!plain_arrays(a, buf.as_ptr(), usize::MAX, false));
     }
 
     /// Each refusal is worded as before the checks stopped building messages.

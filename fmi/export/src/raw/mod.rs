@@ -191,6 +191,25 @@ where
             escalate(&mut inst.layer.state, status);
             status.as_raw()
         }
+        other => finish(func, inst, other),
+    }
+}
+
+/// What the body of a call produced, other than a plain status: an error (the instance goes to
+/// Error, the message is logged) or a panic (Fatal, logged). Out of line: the fast paths
+/// (`stepping`, `values`) and [`with_instance`] share it.
+#[cold]
+#[inline(never)]
+fn finish<M: Fmi2Model>(
+    func: impl Call,
+    inst: &mut Instance<M>,
+    result: std::thread::Result<Result<Status, String>>,
+) -> fmi2Status {
+    match result {
+        Ok(Ok(status)) => {
+            escalate(&mut inst.layer.state, status);
+            status.as_raw()
+        }
         Ok(Err(message)) => {
             escalate(&mut inst.layer.state, Status::Error);
             log_error(&inst.logger, func, &message);

@@ -3,7 +3,7 @@
 use crate::abi::*;
 use crate::instance::Instance;
 use crate::logger::LOG_STATUS_DISCARD;
-use crate::model::{Fmi2Model, Status};
+use crate::model::{Fmi2Model, Status, StepOutcome};
 use crate::state::Func;
 use fmi2::StatusKind;
 
@@ -120,12 +120,79 @@ pub unsafe fn do_step<M: Fmi2Model>(
     communication_step_size: fmi2Real,
     no_set_fmu_state_prior_to_current_point: fmi2Boolean,
 ) -> fmi2Status {
+    let (t, h) = (current_communication_point, communication_step_size);
+    // SAFETY: forwarded contract.
+    match unsafe { do_step_fast::<M>(c, t, h) } {
+        Some(status) => status,
+        // SAFETY: forwarded contract.
+        None => unsafe { do_step_checked::<M>(c, t, h, no_set_fmu_state_prior_to_current_point) },
+    }
+}
+
+/// `fmi2DoStep` with every check and its message ([`with_instance`]).
+///
+/// # Safety
+/// `c` a component of this FMU.
+#[cold]
+#[inline(never)]
+unsafe fn do_step_checked<M: Fmi2Model>(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+) -> fmi2Status {
     let _ = no_set_fmu_state_prior_to_current_point;
-    let body = |inst: &mut Instance<M>| -> Result<Status, String> {
-        inst.do_step(current_communication_point, communication_step_size)
-    };
+    let body = |inst: &mut Instance<M>| -> Result<Status, String> { inst.do_step(t, h) };
     // SAFETY: forwarded contract.
     unsafe { with_instance::<M, _, _>(c, Func::DoStep, body) }
+}
+
+/// The common `fmi2DoStep`: a live instance of this model, not busy, in a state that admits
+/// the call, not tracing calls, and a step [`Instance::step_end`] admits. Anything else is
+/// `None` before anything was touched (the busy flag taken and given back), and
+/// [`do_step_checked`] repeats the checks and says what failed.
+///
+/// # Safety
+/// `c` a component of this FMU.
+#[inline(always)]
+unsafe fn do_step_fast<M: Fmi2Model>(c: fmi2Component, t: f64, h: f64) -> Option<fmi2Status> {
+    let func = Func::DoStep;
+    let gate = func.gate();
+    // SAFETY: forwarded contract.
+    let slot = unsafe { Slot::<M>::from_component(c) }?;
+    let _busy = slot.lock()?;
+    // SAFETY: we hold the busy flag, so this is the only reference to the instance.
+    let inst = unsafe { &mut *slot.inner.get() };
+    if gate >> inst.gate_bit() & 1 == 0 || inst.logger.calls_enabled() {
+        return None;
+    }
+    let end = inst.step_end(t, h)?;
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        inst.model.do_step(t, h, &inst.logger)
+    }));
+    Some(match result {
+        Ok(StepOutcome::Completed) => {
+            inst.layer.time = end;
+            fmi2OK
+        }
+        Ok(outcome) => step_outcome(inst, t, end, outcome),
+        Err(payload) => finish(func, inst, Err(payload)),
+    })
+}
+
+/// A step that was taken but did not simply complete (out of line).
+#[cold]
+#[inline(never)]
+fn step_outcome<M: Fmi2Model>(
+    inst: &mut Instance<M>,
+    t: f64,
+    end: f64,
+    outcome: StepOutcome,
+) -> fmi2Status {
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        inst.step_taken(t, end, outcome)
+    }));
+    finish(Func::DoStep, inst, result)
 }
 
 /// `fmi2CancelStep`: only allowed in *stepInProgress*, which this FMU never enters.

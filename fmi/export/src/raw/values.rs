@@ -4,7 +4,7 @@ use std::ffi::{c_char, CStr};
 
 use crate::abi::*;
 use crate::instance::Instance;
-use crate::model::{Fmi2Model, Status};
+use crate::model::{BaseType, Fmi2Model, Status};
 use crate::state::Func;
 
 use super::*;
@@ -38,8 +38,11 @@ macro_rules! getter {
 }
 
 getter!(
-    /// `fmi2GetReal`.
-    get_real, GetReal, fmi2Real, get_real
+    /// `fmi2GetReal` with every check and its message ([`get_real`] tries the common case
+    /// first).
+    #[cold]
+    #[inline(never)]
+    get_real_checked, GetReal, fmi2Real, get_real
 );
 getter!(
     /// `fmi2GetInteger`.
@@ -85,9 +88,106 @@ macro_rules! setter {
 }
 
 setter!(
-    /// `fmi2SetReal`.
-    set_real, SetReal, fmi2Real, set_real
+    /// `fmi2SetReal` with every check and its message ([`set_real`] tries the common case
+    /// first).
+    #[cold]
+    #[inline(never)]
+    set_real_checked, SetReal, fmi2Real, set_real
 );
+
+/// `fmi2GetReal`: the common case (a live instance of this model, not busy, in a state that
+/// admits the call, not tracing calls, plain arrays, every value reference known) inline;
+/// anything else, before anything was touched, through [`get_real_checked`], which repeats
+/// the checks and says what failed.
+///
+/// # Safety
+/// `c` a component of this FMU; `vr` and `value` arrays of `nvr` elements (or NULL when
+/// `nvr == 0`).
+pub unsafe fn get_real<M: Fmi2Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let func = Func::GetReal;
+    let gate = func.gate();
+    if plain_arrays(vr, value, nvr, true) {
+        // SAFETY: forwarded contract.
+        if let Some(slot) = unsafe { Slot::<M>::from_component(c) } {
+            if let Some(_busy) = slot.lock() {
+                // SAFETY: we hold the busy flag, so this is the only reference.
+                let inst = unsafe { &mut *slot.inner.get() };
+                // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
+                // caller's contract, `nvr` readable elements.
+                let vrs = unsafe { std::slice::from_raw_parts(vr, nvr) };
+                if gate >> inst.gate_bit() & 1 != 0
+                    && !inst.logger.calls_enabled()
+                    && inst.all_known(BaseType::Real, vrs)
+                {
+                    // SAFETY: as `vrs`, writable by the caller's contract, and disjoint from
+                    // `vr` (`plain_arrays`).
+                    let out = unsafe { std::slice::from_raw_parts_mut(value, nvr) };
+                    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        inst.get_real_known(vrs, out)
+                    }));
+                    return match result {
+                        Ok(Ok(Status::Ok)) => fmi2OK,
+                        other => finish(func, inst, other),
+                    };
+                }
+            }
+        }
+    }
+    // SAFETY: forwarded contract.
+    unsafe { get_real_checked::<M>(c, vr, nvr, value) }
+}
+
+/// `fmi2SetReal`: the common case (as for [`get_real`], every value reference settable in
+/// the present state) inline; anything else through [`set_real_checked`].
+///
+/// # Safety
+/// `c` a component of this FMU; `vr` and `value` arrays of `nvr` elements (or NULL when
+/// `nvr == 0`).
+pub unsafe fn set_real<M: Fmi2Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    let func = Func::SetReal;
+    let gate = func.gate();
+    if plain_arrays(vr, value, nvr, false) {
+        // SAFETY: forwarded contract.
+        if let Some(slot) = unsafe { Slot::<M>::from_component(c) } {
+            if let Some(_busy) = slot.lock() {
+                // SAFETY: we hold the busy flag, so this is the only reference.
+                let inst = unsafe { &mut *slot.inner.get() };
+                // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
+                // caller's contract, `nvr` readable elements each.
+                let (vrs, values) = unsafe {
+                    (
+                        std::slice::from_raw_parts(vr, nvr),
+                        std::slice::from_raw_parts(value, nvr),
+                    )
+                };
+                if gate >> inst.gate_bit() & 1 != 0
+                    && !inst.logger.calls_enabled()
+                    && inst.all_settable(BaseType::Real, vrs)
+                {
+                    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        inst.set_real_settable(vrs, values)
+                    }));
+                    return match result {
+                        Ok(Ok(Status::Ok)) => fmi2OK,
+                        other => finish(func, inst, other),
+                    };
+                }
+            }
+        }
+    }
+    // SAFETY: forwarded contract.
+    unsafe { set_real_checked::<M>(c, vr, nvr, value) }
+}
 setter!(
     /// `fmi2SetInteger`.
     set_integer, SetInteger, fmi2Integer, set_integer
