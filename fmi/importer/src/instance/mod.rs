@@ -399,6 +399,10 @@ impl Instance {
         }
         let mark = self.env.total();
         let raw = f(api, self.component());
+        // fmi2OK, the common case, without the conversion and the error's construction.
+        if raw == 0 {
+            return Ok(Status::Ok);
+        }
         self.status_of(function, raw, Status::from_raw(raw), mark)
     }
 
@@ -414,6 +418,9 @@ impl Instance {
         }
         let mark = self.env.total();
         let raw = f(api, self.component());
+        if raw == 0 {
+            return Ok(Status::Ok);
+        }
         // fmi3Status has no Pending: 0 (OK) … 4 (Fatal).
         let status = (0..=4)
             .contains(&raw)
@@ -422,6 +429,8 @@ impl Instance {
         self.status_of(function, raw, status, mark)
     }
 
+    #[cold]
+    #[inline(never)]
     fn status_of(
         &self,
         function: &'static str,
@@ -446,15 +455,22 @@ impl Instance {
         }
     }
 
+    #[inline(always)]
     fn check_len(&self, function: &'static str, vrs: usize, values: usize) -> Result<(), FmiError> {
         if vrs == values {
             Ok(())
         } else {
-            Err(self.refuse(
-                function,
-                format!("{vrs} value references but {values} values"),
-            ))
+            Err(self.refuse_len(function, vrs, values))
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_len(&self, function: &'static str, vrs: usize, values: usize) -> FmiError {
+        self.refuse(
+            function,
+            format!("{vrs} value references but {values} values"),
+        )
     }
 
     /// `fmi2SetDebugLogging` / `fmi3SetDebugLogging(loggingOn, categories)` (no categories:
