@@ -120,6 +120,22 @@ pub mod __private {
     pub use fmi_export::Logger;
     pub use model_description::builder::{Template, VarDef, VarType};
 
+    /// The refusal of a getter for a value reference no row of base type `ty` has (out of
+    /// line: the getters are inlined into the FMI layer's value loops).
+    #[cold]
+    #[inline(never)]
+    pub fn no_variable(ty: &str, vr: u32) -> String {
+        format!("no {ty} variable with value reference {vr}")
+    }
+
+    /// The refusal of a setter for a value reference no settable row of base type `ty` has
+    /// (out of line, as [`no_variable`]).
+    #[cold]
+    #[inline(never)]
+    pub fn not_settable(ty: &str, vr: u32) -> String {
+        format!("{ty} variable {vr} cannot be set")
+    }
+
     /// A row's type with the `min`/`max` of its [`Range`](crate::Range) (a Real's).
     pub fn ranged(ty: VarType, r: &crate::Range) -> VarType {
         match ty {
@@ -351,23 +367,18 @@ macro_rules! table_accessors {
 #[macro_export]
 macro_rules! __table_accessors {
     ($W:ident $get:ident $set:ident: $tget:ident $tset:ident, $V:ty => $R:ty, $wrap:expr) => {
+        #[inline(always)]
         fn $get(
             &mut self,
             vr: u32,
             _log: &$crate::table::__private::Logger,
         ) -> ::core::result::Result<$R, ::std::string::String> {
-            self.$tget(vr).map($wrap).ok_or_else(|| {
-                ::std::format!(
-                    ::core::concat!(
-                        "no ",
-                        ::core::stringify!($W),
-                        " variable with value reference {}"
-                    ),
-                    vr
-                )
-            })
+            self.$tget(vr)
+                .map($wrap)
+                .ok_or_else(|| $crate::table::__private::no_variable(::core::stringify!($W), vr))
         }
 
+        #[inline(always)]
         fn $set(
             &mut self,
             vr: u32,
@@ -375,9 +386,9 @@ macro_rules! __table_accessors {
             _log: &$crate::table::__private::Logger,
         ) -> ::core::result::Result<(), ::std::string::String> {
             self.$tset(vr, value).unwrap_or_else(|| {
-                ::core::result::Result::Err(::std::format!(
-                    ::core::concat!(::core::stringify!($W), " variable {} cannot be set"),
-                    vr
+                ::core::result::Result::Err($crate::table::__private::not_settable(
+                    ::core::stringify!($W),
+                    vr,
                 ))
             })
         }

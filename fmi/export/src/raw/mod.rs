@@ -195,6 +195,30 @@ where
     }
 }
 
+/// Runs `body` on `inst` with a panic contained, for the fast paths: a plain `Ok(Status::Ok)`
+/// is `fmi2OK` at once; anything else goes to [`finish`]. (The closure reports only whether
+/// the call was plain, which compiles to less than matching the nested result.)
+#[inline(always)]
+fn run_contained<M: Fmi2Model>(
+    func: impl Call,
+    inst: &mut Instance<M>,
+    body: impl FnOnce(&mut Instance<M>) -> Result<Status, String>,
+) -> fmi2Status {
+    let mut other = None;
+    let plain = std_panic::catch_unwind(AssertUnwindSafe(|| match body(inst) {
+        Ok(Status::Ok) => true,
+        r => {
+            other = Some(r);
+            false
+        }
+    }));
+    match plain {
+        Ok(true) => fmi2OK,
+        Ok(false) => finish(func, inst, Ok(other.unwrap_or(Ok(Status::Ok)))),
+        Err(payload) => finish(func, inst, Err(payload)),
+    }
+}
+
 /// What the body of a call produced, other than a plain status: an error (the instance goes to
 /// Error, the message is logged) or a panic (Fatal, logged). Out of line: the fast paths
 /// (`stepping`, `values`) and [`with_instance`] share it.

@@ -127,13 +127,7 @@ pub unsafe fn get_real<M: Fmi2Model>(
                     // SAFETY: as `vrs`, writable by the caller's contract, and disjoint from
                     // `vr` (`plain_arrays`).
                     let out = unsafe { std::slice::from_raw_parts_mut(value, nvr) };
-                    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        inst.get_real_known(vrs, out)
-                    }));
-                    return match result {
-                        Ok(Ok(Status::Ok)) => fmi2OK,
-                        other => finish(func, inst, other),
-                    };
+                    return run_contained(func, inst, |inst| inst.get_real_known(vrs, out));
                 }
             }
         }
@@ -174,13 +168,7 @@ pub unsafe fn set_real<M: Fmi2Model>(
                     && !inst.logger.calls_enabled()
                     && inst.all_settable(BaseType::Real, vrs)
                 {
-                    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        inst.set_real_settable(vrs, values)
-                    }));
-                    return match result {
-                        Ok(Ok(Status::Ok)) => fmi2OK,
-                        other => finish(func, inst, other),
-                    };
+                    return run_contained(func, inst, |inst| inst.set_real_settable(vrs, values));
                 }
             }
         }
