@@ -174,15 +174,32 @@ impl<R: Real> FrontEndState<R> {
         omega_rad_s: R,
         dt_s: R,
     ) -> Measurement<R> {
+        let sum = self.advance_cleaned(v, i, omega_rad_s, dt_s);
+        self.check_states(sum);
+        self.measurement_with::<S>()
+    }
+
+    /// The two SOGIs' step of [`measure_cleaned`](Self::measure_cleaned) without the states'
+    /// check; returns the sum of the new states that [`check_states`](Self::check_states)
+    /// takes (the law's step through the front end tests it with its own state's sum in one
+    /// comparison, `DgLaw::step_instantaneous_cleaned`).
+    #[inline(always)]
+    pub(crate) fn advance_cleaned(&mut self, v: R, i: R, omega_rad_s: R, dt_s: R) -> R {
         let half = R::from_f64(0.5);
         let c = tan_small(half * omega_rad_s * dt_s);
         let k = R::from_f64(SOGI_K);
         let step = SogiStep::new(c, k);
         step.advance(&mut self.v_alpha, &mut self.v_beta, v);
         step.advance(&mut self.i_alpha, &mut self.i_beta, i);
-        // One test on the sum in the common case (finite, unless a value is not: or the sum
-        // of finite values overflows, which the exact test below then tells apart).
-        let sum = self.v_alpha + self.v_beta + self.i_alpha + self.i_beta;
+        self.v_alpha + self.v_beta + self.i_alpha + self.i_beta
+    }
+
+    /// Resets the states if one is not finite; `sum` is their sum
+    /// ([`advance_cleaned`](Self::advance_cleaned)'s). One test on the sum in the common
+    /// case (finite, unless a value is not: or the sum of finite values overflows, which the
+    /// exact test below then tells apart).
+    #[inline(always)]
+    pub(crate) fn check_states(&mut self, sum: R) {
         if !sum.is_finite() {
             let each = self.v_alpha.is_finite()
                 && self.v_beta.is_finite()
@@ -192,7 +209,6 @@ impl<R: Real> FrontEndState<R> {
                 *self = FrontEndState::default();
             }
         }
-        self.measurement_with::<S>()
     }
 
     /// The measurement the SOGIs' states give: `I = √((i_α² + i_β²)/2)` (A),

@@ -227,9 +227,32 @@ impl<R: Real> InnerLoop<R> {
 
         let i_ref = g.kp_v_a_per_v * e + self.two_kr * x1n + g.k_ff_i * i_o;
         let u = g.kp_i_v_per_a * (i_ref - i_f) + g.k_ff_v * v_o;
-        let within = u.abs() <= g.u_max_v; // false for NaN
-                                           // The flag is stored in each branch: after the comparison that chose it (kept as a
-                                           // value, it was compared again at the end).
+        // The common case in one comparison: the command within `±u_max` and the new
+        // resonator state finite (`sum − sum` is +0 for a finite sum and NaN otherwise, and
+        // `|u| + 0 = |u|`), where the plain form tested `|u| ≤ u_max` and then the stored
+        // state's sum (the same sum, `x1n + x2n`). Otherwise the plain form: the same values
+        // for every input ([`settle_rare`](Self::settle_rare)).
+        let sum = x1n + x2n;
+        #[allow(clippy::eq_op)] // sum − sum is the point
+        let bound = u.abs() + (sum - sum);
+        if bound <= g.u_max_v {
+            st.x1 = x1n;
+            st.x2 = x2n;
+            st.saturated = false;
+            st.u_next_v = u;
+        } else {
+            Self::settle_rare(st, g.u_max_v, u, x1n, x2n);
+        }
+        u_now
+    }
+
+    /// The end of [`step_cleaned`](Self::step_cleaned) when the command is beyond `±u_max`
+    /// or not finite, or the new resonator state is not finite: the flag, the conditional
+    /// integration, the clamp and the state's reset as the plain form does them.
+    #[cold]
+    #[inline(always)]
+    fn settle_rare(st: &mut InnerState<R>, u_max: R, u: R, x1n: R, x2n: R) {
+        let within = u.abs() <= u_max; // false for NaN
         let u = if within {
             st.x1 = x1n;
             st.x2 = x2n;
@@ -239,7 +262,7 @@ impl<R: Real> InnerLoop<R> {
             // Conditional integration: the resonator holds while the bridge is at its limit.
             st.saturated = true;
             if u.is_finite() {
-                u.clamp_to(-g.u_max_v, g.u_max_v)
+                u.clamp_to(-u_max, u_max)
             } else {
                 R::ZERO
             }
@@ -249,7 +272,6 @@ impl<R: Real> InnerLoop<R> {
             st.x2 = R::ZERO;
         }
         st.u_next_v = u;
-        u_now
     }
 }
 
@@ -266,6 +288,118 @@ mod tests {
             k_ff_i: 1.0,
             k_ff_v: 1.0,
             u_max_v: f64::INFINITY,
+        }
+    }
+
+    /// The step as it was written before the joint test of the command's bound and the new
+    /// state's finiteness (`settle_rare`): the reference for
+    /// `the_joint_end_test_is_the_plain_form`.
+    fn plain_step(
+        lp: &InnerLoop<f32>,
+        st: &mut InnerState<f32>,
+        v_ref_v: f32,
+        omega_rad_s: f32,
+        s: &InnerSamples<f32>,
+    ) -> f32 {
+        let g = &lp.gains;
+        let (v_ref, i_f, omega) = (
+            clean_sample(v_ref_v),
+            clean_sample(s.i_f_a),
+            clean_sample(omega_rad_s),
+        );
+        let (v_o, i_o) = (clean_sample(s.v_o_v), clean_sample(s.i_o_a));
+        let u_now = if st.u_next_v.abs() <= g.u_max_v {
+            st.u_next_v
+        } else if st.u_next_v.is_finite() {
+            st.u_next_v.clamp_to(-g.u_max_v, g.u_max_v)
+        } else {
+            0.0
+        };
+        let e = v_ref - v_o;
+        let c = tan_small(0.5 * omega * lp.dt_s);
+        let inv_det = 1.0 / (lp.one_plus_2d + c * c);
+        let (x1, x2) = (st.x1, st.x2);
+        let r1 = lp.one_minus_2d * x1 - c * x2 + lp.dt_s * e;
+        let r2 = c * x1 + x2;
+        let x1n = (r1 - c * r2) * inv_det;
+        let x2n = (c * r1 + lp.one_plus_2d * r2) * inv_det;
+        let i_ref = g.kp_v_a_per_v * e + lp.two_kr * x1n + g.k_ff_i * i_o;
+        let u = g.kp_i_v_per_a * (i_ref - i_f) + g.k_ff_v * v_o;
+        let u = if u.abs() <= g.u_max_v {
+            st.x1 = x1n;
+            st.x2 = x2n;
+            st.saturated = false;
+            u
+        } else {
+            st.saturated = true;
+            if u.is_finite() {
+                u.clamp_to(-g.u_max_v, g.u_max_v)
+            } else {
+                0.0
+            }
+        };
+        if !(st.x1 + st.x2).is_finite() {
+            st.x1 = 0.0;
+            st.x2 = 0.0;
+        }
+        st.u_next_v = u;
+        u_now
+    }
+
+    /// Every command and state bit of `step` equals the plain form's, with and without a
+    /// bridge limit, for samples and states that are mostly sinusoid-sized and now and then
+    /// beyond the limit, overflowing, non-finite or random bit patterns.
+    #[test]
+    fn the_joint_end_test_is_the_plain_form() {
+        let mut r: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = || {
+            r ^= r >> 12;
+            r ^= r << 25;
+            r ^= r >> 27;
+            r.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        };
+        let mut value = |scale: f32| {
+            let x = next();
+            match x % 16 {
+                0 => [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0][(x >> 8) as usize % 4],
+                1 => [3e38, -2e38, 1.5e19, f32::MAX][(x >> 8) as usize % 4],
+                2 => f32::from_bits((x >> 32) as u32),
+                _ => scale * ((x >> 40) as f32 / (1u64 << 24) as f32 - 0.5),
+            }
+        };
+        for u_max in [f32::INFINITY, 300.0] {
+            let mut g = gains().convert::<f32>();
+            g.u_max_v = u_max;
+            g.kr_v_a_per_vs = 1e30; // big enough for finite samples to overflow the states
+            let lp = InnerLoop::new(g, 1.0 / 12_800.0).unwrap();
+            let (mut a, mut b) = (InnerState::default(), InnerState::default());
+            for k in 0..200_000 {
+                if k % 97 == 0 {
+                    // A state from outside: anything.
+                    a.x1 = value(1e3);
+                    a.x2 = value(1e3);
+                    a.u_next_v = value(1e3);
+                    b = a;
+                }
+                let (v_ref, w) = (value(600.0), value(700.0));
+                let s = InnerSamples {
+                    v_o_v: value(600.0),
+                    i_f_a: value(80.0),
+                    i_o_a: value(80.0),
+                };
+                let ua = lp.step(&mut a, v_ref, w, &s);
+                let ub = plain_step(&lp, &mut b, v_ref, w, &s);
+                let bits = |u: f32, st: &InnerState<f32>| {
+                    (
+                        u.to_bits(),
+                        st.x1.to_bits(),
+                        st.x2.to_bits(),
+                        st.u_next_v.to_bits(),
+                    )
+                };
+                assert_eq!(bits(ua, &a), bits(ub, &b), "u_max {u_max}, sample {k}");
+                assert_eq!(a.saturated, b.saturated, "u_max {u_max}, sample {k}");
+            }
         }
     }
 

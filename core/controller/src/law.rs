@@ -535,7 +535,7 @@ impl<R: Real> DgLaw<R> {
     /// measurement constant over it; so the steady state does not depend on the step size.
     /// Never panics; every input, also NaN and ±Inf, gives finite outputs.
     pub fn step(&self, curves: &Curves<R>, st: &mut DgState<R>, m: &Measurement<R>) -> Output<R> {
-        self.step_impl(curves, st, m, None)
+        self.step_impl(curves, st, m, None, false)
     }
 
     /// [`step`](Self::step) with a further frequency term, for analysing transient terms that
@@ -548,7 +548,7 @@ impl<R: Real> DgLaw<R> {
         m: &Measurement<R>,
         bias_hz: R,
     ) -> Output<R> {
-        self.step_impl(curves, st, m, Some(bias_hz))
+        self.step_impl(curves, st, m, Some(bias_hz), false)
     }
 
     #[inline(always)]
@@ -558,16 +558,20 @@ impl<R: Real> DgLaw<R> {
         st: &mut DgState<R>,
         m: &Measurement<R>,
         bias_hz: Option<R>,
+        checked: bool,
     ) -> Output<R> {
         let p = &self.params;
         // A restored state might hold garbage; never let it propagate. One test on the sum
         // covers the common case (any NaN or ±Inf makes it non-finite); a negative held
         // current only matters when it is not replaced below, a non-finite phase or phase
         // compensation is reset where the phase advances, and the phase-rate term's filtered
-        // angle is checked where it is used.
-        let sum = st.p_f_w + st.q_f_w + st.i_a + st.psi_err_rad;
-        if !sum.is_finite() {
-            st.sanitize();
+        // angle is checked where it is used. `checked`: the caller has made that test
+        // (`state_sum`, with the front end's in one comparison).
+        if !checked {
+            let sum = Self::state_sum(st);
+            if !sum.is_finite() {
+                st.sanitize();
+            }
         }
         // The common case, a valid current at or above the guard current, in one comparison
         // (docs/design.md §9): `finite_or_nan` is NaN for ±Inf and NaN, and `i_min_a ≥ 0`;
@@ -703,10 +707,37 @@ impl<R: Real> DgLaw<R> {
         i: R,
         omega: R,
     ) -> Output<R> {
-        let m = fe.measure_cleaned::<S>(v, i, omega, self.dt_s);
+        // The front end's states and the law's tested in one comparison: the sum of the two
+        // sums is finite if both are (or not, if finite ones overflow: then each test below
+        // tells them apart, as each does alone), and not if either is not. The same states as
+        // `fe.measure_cleaned` and then `step_impl`'s own test (the law's test does not depend
+        // on the measurement, so it may come first).
+        let fe_sum = fe.advance_cleaned(v, i, omega, self.dt_s);
+        let law_sum = Self::state_sum(st);
+        if !(fe_sum + law_sum).is_finite() {
+            Self::check_rare(st, fe, fe_sum, law_sum);
+        }
+        let m = fe.measurement_with::<S>();
         // `step_impl` (always inlined), not `step`: a firmware that runs both paths would
         // otherwise share one out-of-line `step`, and its law-only step would pay a call.
-        self.step_impl(curves, st, &m, None)
+        self.step_impl(curves, st, &m, None, true)
+    }
+
+    /// The sum of the state values whose finiteness `step_impl` tests first.
+    #[inline(always)]
+    fn state_sum(st: &DgState<R>) -> R {
+        st.p_f_w + st.q_f_w + st.i_a + st.psi_err_rad
+    }
+
+    /// [`step_instantaneous_cleaned`](Self::step_instantaneous_cleaned)'s states when the
+    /// joint test fails: each tested and repaired as alone.
+    #[cold]
+    #[inline(always)]
+    fn check_rare(st: &mut DgState<R>, fe: &mut FrontEndState<R>, fe_sum: R, law_sum: R) {
+        fe.check_states(fe_sum);
+        if !law_sum.is_finite() {
+            st.sanitize();
+        }
     }
 
     /// The outputs that belong to a state (they depend on the state only: no feed-through).

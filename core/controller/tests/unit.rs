@@ -140,3 +140,66 @@ fn step_emt_is_the_law_then_emt_bit_for_bit() {
         }
     }
 }
+
+/// `step_instantaneous`, which tests the front end's new states and the law's state in one
+/// comparison, gives every output, flag and state bit of the front end's `measure` followed
+/// by the law's `step` (each with its own test), in f32 and f64, for any samples and for
+/// states written from outside: non-finite values, and finite ones whose sums overflow.
+#[test]
+fn the_joint_state_test_is_the_front_end_then_the_law() {
+    fn run<R: controller::Real + core::fmt::Debug>(from: fn(f32) -> R, bits: fn(R) -> u64) {
+        let (x, g, s) = (
+            I_A.map(R::from_f64),
+            G_W.map(R::from_f64),
+            SUM_W.map(R::from_f64),
+        );
+        let curves = Curves::new(&x, &g, &s).unwrap();
+        let dt = R::from_f64(SAMPLE_PERIOD_S);
+        for d in 0..3 {
+            let law = DgLaw::new(params(d).convert::<R>(), dt).unwrap();
+            let st0 = law.initial_state(&curves, R::from_f64(0.1));
+            let (mut a, mut b) = (
+                (st0, FrontEndState::default()),
+                (st0, FrontEndState::default()),
+            );
+            let mut rng = Rng(0x51_7cc1_b727_220a + d as u64);
+            for k in 0..50_000 {
+                if k % 61 == 0 {
+                    // States from outside: a value each, now and then garbage.
+                    let mut garbage = || from(rng.sample(3e38));
+                    a.0.p_f_w = garbage();
+                    a.0.i_a = garbage();
+                    a.1.v_alpha = garbage();
+                    a.1.i_beta = garbage();
+                    b = a;
+                }
+                let (v, i) = (from(rng.sample(300.0)), from(rng.sample(40.0)));
+                let oa = law.step_instantaneous(&curves, &mut a.0, &mut a.1, v, i);
+                let m = b.1.measure(v, i, law.tuned_omega(&b.0), dt);
+                let ob = law.step(&curves, &mut b.0, &m);
+                let out = |o: &controller::Output<R>| {
+                    [o.f_hz, o.theta_turns, o.v_ref_v, o.phi, o.p_f_w, o.q_f_w].map(bits)
+                };
+                assert_eq!(out(&oa), out(&ob), "DG {d}, sample {k}");
+                assert_eq!(oa.flags, ob.flags, "DG {d}, sample {k}");
+                let state = |st: &DgState<R>, fe: &FrontEndState<R>| {
+                    [
+                        st.theta_turns,
+                        st.theta_lo_turns,
+                        st.p_f_w,
+                        st.q_f_w,
+                        st.i_a,
+                        fe.v_alpha,
+                        fe.v_beta,
+                        fe.i_alpha,
+                        fe.i_beta,
+                    ]
+                    .map(bits)
+                };
+                assert_eq!(state(&a.0, &a.1), state(&b.0, &b.1), "DG {d}, sample {k}");
+            }
+        }
+    }
+    run::<f32>(|x| x, |x| x.to_bits() as u64);
+    run::<f64>(|x| x as f64, f64::to_bits);
+}
