@@ -56,10 +56,14 @@ fn finite_time_tolerance(t: f64, h: f64) -> f64 {
 /// [`Instance::do_step`]).
 #[inline(always)]
 pub(crate) fn step_end(now: f64, stop: Option<f64>, t: f64, h: f64) -> Option<f64> {
-    if !positive_and_finite(h) || !is_finite(t) {
+    if !positive_and_finite(h) {
         return None;
     }
-    if (t - now).abs() > finite_time_tolerance(now, h) {
+    // `t` finite is implied: the FMU's time `now` is always finite (startTime, a restored
+    // state's time and every step's end are checked), so `|t − now|` is +∞ or NaN for a
+    // non-finite `t`, and neither is `≤` the (finite) tolerance.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must fail: `!(x <= tol)`, not `x > tol`
+    if !((t - now).abs() <= finite_time_tolerance(now, h)) {
         return None;
     }
     let end = t + h;

@@ -167,15 +167,24 @@ unsafe fn do_step_fast<M: Fmi2Model>(c: fmi2Component, t: f64, h: f64) -> Option
         return None;
     }
     let end = inst.step_end(t, h)?;
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        inst.model.do_step(t, h, &inst.logger)
+    // The closure reports only whether the step simply completed (the outcome, 40 bytes, is
+    // moved out only when it did not: `run_contained`'s reason).
+    let mut other = None;
+    let completed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        match inst.model.do_step(t, h, &inst.logger) {
+            StepOutcome::Completed => true,
+            outcome => {
+                other = Some(outcome);
+                false
+            }
+        }
     }));
-    Some(match result {
-        Ok(StepOutcome::Completed) => {
+    Some(match completed {
+        Ok(true) => {
             inst.layer.time = end;
             fmi2OK
         }
-        Ok(outcome) => step_outcome(inst, t, end, outcome),
+        Ok(false) => step_outcome(inst, t, end, other.unwrap_or(StepOutcome::Completed)),
         Err(payload) => finish(func, inst, Err(payload)),
     })
 }
