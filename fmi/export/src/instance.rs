@@ -792,11 +792,12 @@ impl<M: Fmi2Model> Instance<M> {
         out: &mut [f64],
     ) -> Result<Status, String> {
         if !M::BATCHED_REALS {
-            for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-                *slot = self
-                    .model
-                    .get_real(*vr, &self.logger)
-                    .map_err(|e| format!("{}: {e}", self.describe(BaseType::Real, *vr)))?;
+            // The refusal worded out of line from the index alone (nothing kept for it).
+            for (k, (vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
+                match self.model.get_real(*vr, &self.logger) {
+                    Ok(v) => *slot = v,
+                    Err(e) => return Err(self.value_refused(vrs, k, None, e)),
+                }
             }
             return Ok(Status::Ok);
         }
@@ -910,10 +911,10 @@ impl<M: Fmi2Model> Instance<M> {
         values: &[f64],
     ) -> Result<Status, String> {
         if !M::BATCHED_REALS {
-            for (vr, v) in vrs.iter().zip(values) {
-                self.model
-                    .set_real(*vr, *v, &self.logger)
-                    .map_err(|e| format!("{} = {v}: {e}", self.describe(BaseType::Real, *vr)))?;
+            for (k, (vr, v)) in vrs.iter().zip(values).enumerate() {
+                if let Err(e) = self.model.set_real(*vr, *v, &self.logger) {
+                    return Err(self.value_refused(vrs, k, Some(*v), e));
+                }
             }
             return Ok(Status::Ok);
         }
