@@ -15,6 +15,7 @@ use crate::model::{
 };
 use crate::snapshot::{self, LayerState};
 use crate::state::{may_set, Api, Call, Kind, State};
+use fmi2::rules::positive_and_finite;
 
 /// Relative tolerance for `currentCommunicationPoint` against the FMU's time, and for the end of a
 /// step against `stopTime`: `1e-9 · max(|t|, h)`.
@@ -29,15 +30,6 @@ pub fn time_tolerance(t: f64, h: f64) -> f64 {
 #[inline(always)]
 fn is_finite(x: f64) -> bool {
     x.abs() < f64::INFINITY
-}
-
-/// `0 < x < ∞` (a NaN is neither) as one subtraction and one comparison: `x − x` is 0 for a
-/// finite `x` and NaN for ±∞ and NaN, which fail any comparison. LLVM turns the plain
-/// `x > 0.0 && x < ∞` into a class test on the bits: 17 instructions where this is 4.
-#[inline(always)]
-#[allow(clippy::eq_op)] // `x - x` is the point: 0 or NaN
-fn positive_and_finite(x: f64) -> bool {
-    x > x - x
 }
 
 /// [`time_tolerance`] for an `h > 0` that is a number (the step's checks have made sure):
@@ -1300,33 +1292,6 @@ mod tests {
             admitted > 20,
             "only {admitted} steps admitted: the grid tests little"
         );
-    }
-
-    #[test]
-    fn positive_and_finite_is_the_two_comparisons() {
-        let special = [
-            0.0,
-            -0.0,
-            f64::MIN_POSITIVE,
-            5e-324,
-            -5e-324,
-            1.0,
-            -1.0,
-            f64::MAX,
-            f64::MIN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NAN,
-            -f64::NAN,
-            1.0 / 12800.0,
-        ];
-        for x in special {
-            assert_eq!(
-                positive_and_finite(x),
-                x > 0.0 && x < f64::INFINITY,
-                "{x:e}"
-            );
-        }
     }
 
     #[test]

@@ -7,15 +7,7 @@ use super::plan::{Buf, InputBatch};
 use super::value::{Kind, Value};
 use super::wiring::{InputFnBox, Port};
 use super::{Algorithm, Phase, System};
-
-/// `0 < h < ∞` (a NaN is neither) as one subtraction and one comparison: `h − h` is 0 for a
-/// finite `h` and NaN for ±∞ and NaN. LLVM turns `h > 0.0 && h.is_finite()` into a class test
-/// on the bits (27 instructions per step in callgrind, against 4).
-#[inline(always)]
-#[allow(clippy::eq_op)] // `h - h` is the point: 0 or NaN
-fn positive_and_finite(h: f64) -> bool {
-    h > h - h
-}
+use fmi2::rules::positive_and_finite;
 
 impl System {
     pub(super) fn set_value(&self, port: Port, value: &Value, path: &str) -> Result<()> {
@@ -294,32 +286,5 @@ impl System {
                 .map_err(|e| self.fmi(k, "fmi2Terminate", e))?;
         }
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::positive_and_finite;
-
-    #[test]
-    fn positive_and_finite_is_the_two_comparisons() {
-        let special = [
-            0.0,
-            -0.0,
-            f64::MIN_POSITIVE,
-            5e-324,
-            -5e-324,
-            1.0,
-            -1.0,
-            f64::MAX,
-            f64::MIN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NAN,
-            -f64::NAN,
-        ];
-        for h in special {
-            assert_eq!(positive_and_finite(h), h > 0.0 && h.is_finite(), "{h:e}");
-        }
     }
 }
