@@ -504,30 +504,54 @@ impl<M: Fmi2Model> Instance<M> {
         Ok(e)
     }
 
-    /// Checks that every value reference exists with this base type.
+    /// Checks that every value reference exists with this base type: [`all_known`], the fast
+    /// paths' predicate, and the offending value reference found only when it fails.
+    ///
+    /// [`all_known`]: Self::all_known
     fn check_known(&self, ty: BaseType, vrs: &[u32]) -> Result<(), String> {
+        if self.all_known(ty, vrs) {
+            return Ok(());
+        }
+        self.known_refusal(ty, vrs)
+    }
+
+    /// [`check_known`](Self::check_known) value by value (out of line).
+    #[cold]
+    #[inline(never)]
+    fn known_refusal(&self, ty: BaseType, vrs: &[u32]) -> Result<(), String> {
         match vrs.iter().find(|vr| !self.index.known(ty, **vr)) {
             Some(vr) => Err(unknown_vr(self.ctor.api, ty, *vr)),
             None => Ok(()),
         }
     }
 
-    /// Whether every value reference exists ([`check_known`](Self::check_known) without the
-    /// message).
+    /// Whether every value reference exists.
     #[inline(always)]
     pub(crate) fn all_known(&self, ty: BaseType, vrs: &[u32]) -> bool {
         self.index.all_known(ty, vrs)
     }
 
-    /// Whether every value reference exists and may be set now
-    /// ([`check_settable`](Self::check_settable) without the message).
+    /// Whether every value reference exists and may be set now.
     #[inline(always)]
     pub(crate) fn all_settable(&self, ty: BaseType, vrs: &[u32]) -> bool {
         self.index.all_settable(ty, vrs, self.layer.state)
     }
 
-    /// Checks that every value reference exists and may be set now.
+    /// Checks that every value reference exists and may be set now: [`all_settable`], the
+    /// fast paths' predicate, and the offending value reference found only when it fails.
+    ///
+    /// [`all_settable`]: Self::all_settable
     fn check_settable(&self, ty: BaseType, vrs: &[u32]) -> Result<(), String> {
+        if self.all_settable(ty, vrs) {
+            return Ok(());
+        }
+        self.settable_refusal(ty, vrs)
+    }
+
+    /// [`check_settable`](Self::check_settable) value by value (out of line).
+    #[cold]
+    #[inline(never)]
+    fn settable_refusal(&self, ty: BaseType, vrs: &[u32]) -> Result<(), String> {
         let state = self.layer.state;
         for &vr in vrs {
             // Aliases: the value may be set if any alias may be set.
@@ -554,8 +578,7 @@ impl<M: Fmi2Model> Instance<M> {
         }
     }
 
-    /// Why a known variable may not be set in `state` (out of line: the loop above stays
-    /// small).
+    /// Why a known variable may not be set in `state` (out of line).
     #[cold]
     #[inline(never)]
     fn refuse_set(&self, ty: BaseType, vr: u32, state: State) -> Result<(), String> {
@@ -971,8 +994,30 @@ impl<M: Fmi2Model> Instance<M> {
     }
 
     /// What the model's step means for the instance: the time reached, the state, the status.
+    /// The completed step inline; any other outcome out of line ([`step_not_completed`]), so
+    /// that the fast `fmi2DoStep` stays small.
+    ///
+    /// [`step_not_completed`]: Self::step_not_completed
     #[inline(always)]
     pub(crate) fn step_taken(
+        &mut self,
+        t: f64,
+        end: f64,
+        outcome: StepOutcome,
+    ) -> Result<Status, String> {
+        match outcome {
+            StepOutcome::Completed => {
+                self.layer.time = end;
+                Ok(Status::Ok)
+            }
+            other => self.step_not_completed(t, end, other),
+        }
+    }
+
+    /// [`step_taken`](Self::step_taken) for an outcome other than `Completed`.
+    #[cold]
+    #[inline(never)]
+    fn step_not_completed(
         &mut self,
         t: f64,
         end: f64,

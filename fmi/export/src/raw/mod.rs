@@ -195,6 +195,31 @@ where
     }
 }
 
+/// The fast paths' entry: the instance behind `c` if it is a live instance of this model, its
+/// busy flag could be taken, `func`'s gate admits it and calls are not traced (`logCalls`
+/// sends every call down the checked path, which traces it). `None` otherwise, with nothing
+/// touched (a busy flag taken is given back when the guard drops).
+///
+/// # Safety
+/// `c` as for [`Slot::from_component`].
+#[inline(always)]
+unsafe fn enter_fast<'a, M: Fmi2Model>(
+    c: fmi2Component,
+    func: impl Call,
+) -> Option<(BusyGuard<'a>, &'a mut Instance<M>)> {
+    let gate = func.gate();
+    // SAFETY: forwarded contract.
+    let slot = unsafe { Slot::<M>::from_component(c) }?;
+    let busy = slot.lock()?;
+    // SAFETY: we hold the busy flag, so this is the only reference to the instance (it lives
+    // as long as the slot, which outlives the call).
+    let inst = unsafe { &mut *slot.inner.get() };
+    if gate >> inst.gate_bit() & 1 == 0 || inst.logger.calls_enabled() {
+        return None;
+    }
+    Some((busy, inst))
+}
+
 /// Runs `body` on `inst` with a panic contained, for the fast paths: a plain `Ok(Status::Ok)`
 /// is `fmi2OK` at once; anything else goes to [`finish`]. (The closure reports only whether
 /// the call was plain, which compiles to less than matching the nested result.)

@@ -3,7 +3,7 @@
 use crate::abi::*;
 use crate::instance::Instance;
 use crate::logger::LOG_STATUS_DISCARD;
-use crate::model::{Fmi2Model, Status, StepOutcome};
+use crate::model::{Fmi2Model, Status};
 use crate::state::Func;
 use fmi2::StatusKind;
 
@@ -156,52 +156,13 @@ unsafe fn do_step_checked<M: Fmi2Model>(
 /// `c` a component of this FMU.
 #[inline(always)]
 unsafe fn do_step_fast<M: Fmi2Model>(c: fmi2Component, t: f64, h: f64) -> Option<fmi2Status> {
-    let func = Func::DoStep;
-    let gate = func.gate();
     // SAFETY: forwarded contract.
-    let slot = unsafe { Slot::<M>::from_component(c) }?;
-    let _busy = slot.lock()?;
-    // SAFETY: we hold the busy flag, so this is the only reference to the instance.
-    let inst = unsafe { &mut *slot.inner.get() };
-    if gate >> inst.gate_bit() & 1 == 0 || inst.logger.calls_enabled() {
-        return None;
-    }
+    let (_busy, inst) = unsafe { enter_fast::<M>(c, Func::DoStep) }?;
     let end = inst.step_end(t, h)?;
-    // The closure reports only whether the step simply completed (the outcome, 40 bytes, is
-    // moved out only when it did not: `run_contained`'s reason).
-    let mut other = None;
-    let completed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        match inst.model.do_step(t, h, &inst.logger) {
-            StepOutcome::Completed => true,
-            outcome => {
-                other = Some(outcome);
-                false
-            }
-        }
-    }));
-    Some(match completed {
-        Ok(true) => {
-            inst.layer.time = end;
-            fmi2OK
-        }
-        Ok(false) => step_outcome(inst, t, end, other.unwrap_or(StepOutcome::Completed)),
-        Err(payload) => finish(func, inst, Err(payload)),
-    })
-}
-
-/// A step that was taken but did not simply complete (out of line).
-#[cold]
-#[inline(never)]
-fn step_outcome<M: Fmi2Model>(
-    inst: &mut Instance<M>,
-    t: f64,
-    end: f64,
-    outcome: StepOutcome,
-) -> fmi2Status {
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+    Some(run_contained(Func::DoStep, inst, |inst| {
+        let outcome = inst.model.do_step(t, h, &inst.logger);
         inst.step_taken(t, end, outcome)
-    }));
-    finish(Func::DoStep, inst, result)
+    }))
 }
 
 /// `fmi2CancelStep`: only allowed in *stepInProgress*, which this FMU never enters.

@@ -109,26 +109,17 @@ pub unsafe fn get_real<M: Fmi2Model>(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    let func = Func::GetReal;
-    let gate = func.gate();
     if plain_arrays(vr, value, nvr, true) {
         // SAFETY: forwarded contract.
-        if let Some(slot) = unsafe { Slot::<M>::from_component(c) } {
-            if let Some(_busy) = slot.lock() {
-                // SAFETY: we hold the busy flag, so this is the only reference.
-                let inst = unsafe { &mut *slot.inner.get() };
-                // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
-                // caller's contract, `nvr` readable elements.
-                let vrs = unsafe { std::slice::from_raw_parts(vr, nvr) };
-                if gate >> inst.gate_bit() & 1 != 0
-                    && !inst.logger.calls_enabled()
-                    && inst.all_known(BaseType::Real, vrs)
-                {
-                    // SAFETY: as `vrs`, writable by the caller's contract, and disjoint from
-                    // `vr` (`plain_arrays`).
-                    let out = unsafe { std::slice::from_raw_parts_mut(value, nvr) };
-                    return run_contained(func, inst, |inst| inst.get_real_known(vrs, out));
-                }
+        if let Some((_busy, inst)) = unsafe { enter_fast::<M>(c, Func::GetReal) } {
+            // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
+            // caller's contract, `nvr` readable elements.
+            let vrs = unsafe { std::slice::from_raw_parts(vr, nvr) };
+            if inst.all_known(BaseType::Real, vrs) {
+                // SAFETY: as `vrs`, writable by the caller's contract, and disjoint from `vr`
+                // (`plain_arrays`).
+                let out = unsafe { std::slice::from_raw_parts_mut(value, nvr) };
+                return run_contained(Func::GetReal, inst, |inst| inst.get_real_known(vrs, out));
             }
         }
     }
@@ -148,28 +139,21 @@ pub unsafe fn set_real<M: Fmi2Model>(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    let func = Func::SetReal;
-    let gate = func.gate();
     if plain_arrays(vr, value, nvr, false) {
         // SAFETY: forwarded contract.
-        if let Some(slot) = unsafe { Slot::<M>::from_component(c) } {
-            if let Some(_busy) = slot.lock() {
-                // SAFETY: we hold the busy flag, so this is the only reference.
-                let inst = unsafe { &mut *slot.inner.get() };
-                // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
-                // caller's contract, `nvr` readable elements each.
-                let (vrs, values) = unsafe {
-                    (
-                        std::slice::from_raw_parts(vr, nvr),
-                        std::slice::from_raw_parts(value, nvr),
-                    )
-                };
-                if gate >> inst.gate_bit() & 1 != 0
-                    && !inst.logger.calls_enabled()
-                    && inst.all_settable(BaseType::Real, vrs)
-                {
-                    return run_contained(func, inst, |inst| inst.set_real_settable(vrs, values));
-                }
+        if let Some((_busy, inst)) = unsafe { enter_fast::<M>(c, Func::SetReal) } {
+            // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
+            // caller's contract, `nvr` readable elements each.
+            let (vrs, values) = unsafe {
+                (
+                    std::slice::from_raw_parts(vr, nvr),
+                    std::slice::from_raw_parts(value, nvr),
+                )
+            };
+            if inst.all_settable(BaseType::Real, vrs) {
+                return run_contained(Func::SetReal, inst, |inst| {
+                    inst.set_real_settable(vrs, values)
+                });
             }
         }
     }
