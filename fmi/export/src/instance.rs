@@ -14,7 +14,7 @@ use crate::model::{
     StepOutcome, VariableInfo,
 };
 use crate::snapshot::{self, LayerState};
-use crate::state::{may_set, Api, Call, Kind, State};
+use crate::state::{may_set, Api, Call, Kind, State, FAST_READY_GATE};
 use fmi2::rules::positive_and_finite;
 
 /// Relative tolerance for `currentCommunicationPoint` against the FMU's time, and for the end of a
@@ -413,6 +413,15 @@ impl<M: Fmi2Model> Instance<M> {
     #[inline(always)]
     pub(crate) fn gate_bit(&self) -> u32 {
         self.gate_base as u32 + self.layer.state as u32
+    }
+
+    /// Whether the fast paths may take this instance's busy flag without asking the gate or
+    /// the call trace: its state is in [`FAST_READY_GATE`] and calls are not traced. The busy
+    /// word says so while nobody is inside a call (`raw::slot::IDLE_READY`); every call that
+    /// may change either sets the word again when it gives the flag back.
+    #[inline]
+    pub(crate) fn fast_ready(&self) -> bool {
+        FAST_READY_GATE >> self.gate_bit() & 1 != 0 && !self.logger.calls_enabled()
     }
 
     /// Co-Simulation or Model Exchange (from the instantiation).

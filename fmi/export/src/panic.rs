@@ -30,7 +30,8 @@ static HOOK: Once = Once::new();
 /// instantiation and `fmi2FreeInstance`; read only by the hook.
 static OWNERS: Mutex<Vec<usize>> = Mutex::new(Vec::new());
 
-/// A number that identifies the calling thread among the live ones, never 0: the thread
+/// A number that identifies the calling thread among the live ones, never 0 and even (an
+/// aligned address, so never an idle busy word, `raw::slot::IDLE_READY`): the thread
 /// pointer (one instruction; the FMU's platforms, `docs/design.md` §6.6), elsewhere the address
 /// of a thread-local.
 #[inline(always)]
@@ -79,8 +80,9 @@ pub(crate) fn thread_token() -> usize {
         target_arch = "aarch64"
     )))]
     {
-        thread_local!(static TOKEN: u8 = const { 0 });
-        TOKEN.with(|t| t as *const u8 as usize)
+        // A u64: its address is even, so never an idle busy word (`raw::slot::IDLE_READY`).
+        thread_local!(static TOKEN: u64 = const { 0 });
+        TOKEN.with(|t| t as *const u64 as usize)
     }
 }
 

@@ -342,6 +342,18 @@ gate_table!(
     FMI3_GATES, Func3, fmi3_only, Api::Fmi3
 );
 
+/// The gate bits in which an instance's busy word is [`IDLE_READY`](crate::raw): those of
+/// `fmi2DoStep` (FMI 2.0 Co-Simulation, *stepComplete*). The fast paths (`fmi2DoStep`,
+/// `fmi2GetReal`, `fmi2SetReal`) take such an instance's busy flag without asking the gate, so
+/// each of them must admit every one of these bits.
+pub(crate) const FAST_READY_GATE: u64 = FMI2_GATES[Func::DoStep as usize];
+const _FAST_PATHS_ADMIT_THE_READY_STATE: () = {
+    let g = FAST_READY_GATE;
+    assert!(g != 0);
+    assert!(FMI2_GATES[Func::GetReal as usize] & g == g);
+    assert!(FMI2_GATES[Func::SetReal as usize] & g == g);
+};
+
 impl Call for Func {
     #[inline]
     fn api(self) -> Api {

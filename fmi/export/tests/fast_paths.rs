@@ -5,7 +5,8 @@
 //! end in the same state. The sequences mix ordinary calls with bad ones: communication points off the
 //! FMU's time, NaN and infinite times and steps, unknown and unsettable value references,
 //! non-finite values, NULL, misaligned and overlapping arrays, injected faults (errors,
-//! panics, discards), Terminate and Reset.
+//! panics, discards), Terminate and Reset. After every call, the busy word's idle value must
+//! agree with the state and the call trace (`raw::debug_fast_ready`).
 
 #![warn(clippy::undocumented_unsafe_blocks)]
 
@@ -207,6 +208,11 @@ proptest! {
             let a = apply(&fast, op, ta);
             let b = apply(&checked, op, ta);
             prop_assert_eq!(&a, &b, "call {} ({:?}) of {:?}", k, op, ops);
+            // The busy word's idle value agrees with the state and trace after every call.
+            for f in [&fast, &checked] {
+                let (word, state) = idle_word(f).expect("a live, idle instance");
+                prop_assert_eq!(word, state, "idle word after call {} ({:?})", k, op);
+            }
         }
         // The states at the end: the same refusal of a call no state allows names it.
         prop_assert_eq!(fast.probe_state(), checked.probe_state());
@@ -226,4 +232,56 @@ fn the_two_instances_take_different_paths() {
     assert_eq!(f.debug_logging(true, &["logCalls"]), fmi2OK);
     assert_eq!(f.step(H, H), fmi2OK);
     assert!(f.log.contains("fmi2DoStep"), "{:?}", f.log.messages());
+    // And off again: the fast paths serve the instance once more (the busy word's idle value
+    // follows the trace setting both ways).
+    assert_eq!(f.debug_logging(false, &[]), fmi2OK);
+    f.log.take();
+    assert_eq!(f.step(2.0 * H, H), fmi2OK);
+    assert_eq!(f.get_reals(&[VR_X]).0, fmi2OK);
+    assert!(f.log.take().is_empty());
+}
+
+/// `raw::debug_fast_ready` of `f`: (the idle word says ready, the state says ready).
+fn idle_word(f: &Fmu) -> Option<(bool, bool)> {
+    // SAFETY: a live instance of this model.
+    unsafe { fmi_export::raw::debug_fast_ready::<common::dahlquist::Dahlquist>(f.c) }
+}
+
+/// The busy word's idle value (`raw::debug_fast_ready`) follows the state and the call trace:
+/// ready only in *stepComplete* with calls not traced, and again after every change back.
+#[test]
+fn the_idle_word_follows_the_state_and_the_trace() {
+    let api = api();
+    let f = Fmu::new(&api);
+    let ready = || {
+        let (word, state) = idle_word(&f)?;
+        assert_eq!(word, state, "the idle word is stale");
+        Some(word)
+    };
+    assert_eq!(ready(), Some(false), "instantiated");
+    assert_eq!(f.setup(0.0, None), fmi2OK);
+    assert_eq!(f.enter(), fmi2OK);
+    assert_eq!(ready(), Some(false), "initialization mode");
+    assert_eq!(f.exit(), fmi2OK);
+    assert_eq!(ready(), Some(true), "step complete");
+    assert_eq!(f.step(0.0, H), fmi2OK);
+    assert_eq!(ready(), Some(true), "after a fast step");
+    assert_eq!(f.debug_logging(true, &["logCalls"]), fmi2OK);
+    assert_eq!(ready(), Some(false), "calls traced");
+    assert_eq!(f.debug_logging(false, &[]), fmi2OK);
+    assert_eq!(ready(), Some(true), "trace off");
+    // A step off the FMU's time: refused, the instance in Error.
+    assert_eq!(f.step(1.0, H), fmi2Error);
+    assert_eq!(ready(), Some(false), "error");
+    assert_eq!(f.reset(), fmi2OK);
+    assert_eq!(ready(), Some(false), "after reset");
+    assert_eq!(f.setup(0.0, None), fmi2OK);
+    assert_eq!(f.enter(), fmi2OK);
+    assert_eq!(f.exit(), fmi2OK);
+    assert_eq!(ready(), Some(true), "initialised again");
+    // SAFETY: NULL is refused.
+    let null = unsafe {
+        fmi_export::raw::debug_fast_ready::<common::dahlquist::Dahlquist>(ptr::null_mut())
+    };
+    assert_eq!(null, None);
 }

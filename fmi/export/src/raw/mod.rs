@@ -29,7 +29,7 @@ use crate::instance::Instance;
 use crate::logger::{Logger, LOG_STATUS_ERROR, LOG_STATUS_FATAL};
 use crate::model::{Fmi2Model, Status};
 use crate::panic::{contain, describe_and_drop};
-use crate::state::{Call, Kind, State};
+use crate::state::{Call, Kind, State, FAST_READY_GATE};
 
 mod args;
 pub mod fmi3;
@@ -165,40 +165,52 @@ where
     let Some(slot) = (unsafe { Slot::<M>::from_component(c) }) else {
         return fmi2Error;
     };
-    let Some(_busy) = slot.lock() else {
+    let Some(mut busy) = slot.lock() else {
         return fmi2Error;
     };
     let inner = slot.inner.get();
-    {
-        // SAFETY: we hold the busy flag, so this is the only reference to the instance.
-        let inst = unsafe { &*inner };
-        // Interface, kind and state in one test; why not, in the cold path.
-        if gate >> inst.gate_bit() & 1 == 0 {
-            // SAFETY: still the only reference (the shared one above has ended).
-            return refuse(func, unsafe { &mut *inner });
+    let status = 'call: {
+        {
+            // SAFETY: we hold the busy flag, so this is the only reference to the instance.
+            let inst = unsafe { &*inner };
+            // Interface, kind and state in one test; why not, in the cold path.
+            if gate >> inst.gate_bit() & 1 == 0 {
+                // SAFETY: still the only reference (the shared one above has ended).
+                break 'call refuse(func, unsafe { &mut *inner });
+            }
         }
-    }
-    let result = std_panic::catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: we hold the busy flag, so this is the only reference to the instance.
+        let result = std_panic::catch_unwind(AssertUnwindSafe(|| {
+            // SAFETY: we hold the busy flag, so this is the only reference to the instance.
+            let inst = unsafe { &mut *inner };
+            inst.trace(func);
+            body(inst)
+        }));
+        // SAFETY: still under the busy flag; the closure and its borrow have ended.
         let inst = unsafe { &mut *inner };
-        inst.trace(func);
-        body(inst)
-    }));
-    // SAFETY: still under the busy flag; the closure and its borrow have ended.
-    let inst = unsafe { &mut *inner };
-    match result {
-        Ok(Ok(status)) => {
-            escalate(&mut inst.layer.state, status);
-            status.as_raw()
+        match result {
+            Ok(Ok(status)) => {
+                escalate(&mut inst.layer.state, status);
+                status.as_raw()
+            }
+            other => finish(func, inst, other),
         }
-        other => finish(func, inst, other),
-    }
+    };
+    // The call may have changed the state or the trace: the idle word follows.
+    // SAFETY: still under the busy flag; every borrow above has ended.
+    busy.set_idle(idle_word(unsafe { &*inner }));
+    status
 }
 
 /// The fast paths' entry: the instance behind `c` if it is a live instance of this model, its
 /// busy flag could be taken, `func`'s gate admits it and calls are not traced (`logCalls`
 /// sends every call down the checked path, which traces it). `None` otherwise, with nothing
 /// touched (a busy flag taken is given back when the guard drops).
+///
+/// The common case is one compare-and-swap: an idle word of [`IDLE_READY`] says that the
+/// state is one every fast path admits and that calls are not traced (the word is set again
+/// by every call that may change either). An instance idle in another state takes the gate and
+/// the trace test (`fmi2GetReal` in *initializationMode*, Model Exchange); `fmi2DoStep`, whose
+/// gate is the ready state's, does not.
 ///
 /// # Safety
 /// `c` as for [`Slot::from_component`].
@@ -210,22 +222,39 @@ unsafe fn enter_fast<'a, M: Fmi2Model>(
     let gate = func.gate();
     // SAFETY: forwarded contract.
     let slot = unsafe { Slot::<M>::from_component(c) }?;
-    let busy = slot.lock()?;
+    let inner = slot.inner.get();
+    // Only for calls that admit the ready state (compile-time constants).
+    let ready = if gate & FAST_READY_GATE == FAST_READY_GATE {
+        slot.take(IDLE_READY)
+    } else {
+        Err(IDLE)
+    };
+    let busy = match ready {
+        Ok(busy) => busy,
+        Err(found) if found == IDLE && gate != FAST_READY_GATE => {
+            let busy = slot.take(IDLE).ok()?;
+            // SAFETY: we hold the busy flag, so this is the only reference to the instance.
+            let inst = unsafe { &*inner };
+            if gate >> inst.gate_bit() & 1 == 0 || inst.logger.calls_enabled() {
+                return None;
+            }
+            busy
+        }
+        Err(_) => return None,
+    };
     // SAFETY: we hold the busy flag, so this is the only reference to the instance (it lives
     // as long as the slot, which outlives the call).
-    let inst = unsafe { &mut *slot.inner.get() };
-    if gate >> inst.gate_bit() & 1 == 0 || inst.logger.calls_enabled() {
-        return None;
-    }
-    Some((busy, inst))
+    Some((busy, unsafe { &mut *inner }))
 }
 
 /// Runs `body` on `inst` with a panic contained, for the fast paths: a plain `Ok(Status::Ok)`
-/// is `fmi2OK` at once; anything else goes to [`finish`]. (The closure reports only whether
-/// the call was plain, which compiles to less than matching the nested result.)
+/// is `fmi2OK` at once, the instance's state and so its idle word unchanged; anything else
+/// goes to [`finish`], and the idle word follows the state it leaves. (The closure reports
+/// only whether the call was plain, which compiles to less than matching the nested result.)
 #[inline(always)]
 fn run_contained<M: Fmi2Model>(
     func: impl Call,
+    busy: BusyGuard<'_>,
     inst: &mut Instance<M>,
     body: impl FnOnce(&mut Instance<M>) -> Result<Status, String>,
 ) -> fmi2Status {
@@ -237,11 +266,29 @@ fn run_contained<M: Fmi2Model>(
             false
         }
     }));
-    match plain {
-        Ok(true) => fmi2OK,
-        Ok(false) => finish(func, inst, Ok(other.unwrap_or(Ok(Status::Ok)))),
-        Err(payload) => finish(func, inst, Err(payload)),
-    }
+    let result = match plain {
+        Ok(true) => {
+            drop(busy);
+            return fmi2OK;
+        }
+        Ok(false) => Ok(other.unwrap_or(Ok(Status::Ok))),
+        Err(payload) => Err(payload),
+    };
+    finish_fast(func, busy, inst, result)
+}
+
+/// [`finish`] for a fast path, which then sets the idle word for the state the call left.
+#[cold]
+#[inline(never)]
+fn finish_fast<M: Fmi2Model>(
+    func: impl Call,
+    mut busy: BusyGuard<'_>,
+    inst: &mut Instance<M>,
+    result: std::thread::Result<Result<Status, String>>,
+) -> fmi2Status {
+    let status = finish(func, inst, result);
+    busy.set_idle(idle_word(inst));
+    status
 }
 
 /// What the body of a call produced, other than a plain status: an error (the instance goes to
@@ -295,4 +342,21 @@ pub unsafe fn debug_state<M: Fmi2Model>(c: fmi2Component) -> Option<State> {
     let _busy = slot.lock()?;
     // SAFETY: we hold the busy flag.
     Some(unsafe { &*slot.inner.get() }.state())
+}
+
+/// Whether the instance's busy word says the fast paths may take it without the gate
+/// (`IDLE_READY`), and whether its state and call trace say so ([`Instance::fast_ready`]);
+/// `None` for a NULL, foreign or busy pointer. For the tests that the word follows the state
+/// and the trace (the two must agree after every call). Not an FMI function.
+///
+/// # Safety
+/// `c` as for the FMI functions.
+pub unsafe fn debug_fast_ready<M: Fmi2Model>(c: fmi2Component) -> Option<(bool, bool)> {
+    // SAFETY: forwarded contract.
+    let slot = unsafe { Slot::<M>::from_component(c) }?;
+    let word = slot.busy.load(std::sync::atomic::Ordering::Acquire);
+    let _busy = slot.lock()?;
+    // SAFETY: we hold the busy flag.
+    let inst = unsafe { &*slot.inner.get() };
+    Some((word == IDLE_READY, inst.fast_ready()))
 }

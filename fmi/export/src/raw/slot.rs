@@ -75,23 +75,64 @@ pub(super) fn snapshot_key<M: Fmi2Model>() -> u64 {
     TypeTag::<M>::SNAPSHOT_KEY
 }
 
+/// The busy word of an instance nobody is calling, whose state is not the fast paths' own.
+pub(super) const IDLE: usize = 0;
+/// The busy word of an instance nobody is calling, in the state the fast paths serve without
+/// asking the gate: an FMI 2.0 Co-Simulation instance in *stepComplete*, calls not traced
+/// ([`Instance::idle_word`]). Odd, so never a [`crate::panic::thread_token`].
+pub(super) const IDLE_READY: usize = 1;
+
+/// Whether a busy word says nobody is inside a call ([`IDLE`] or [`IDLE_READY`]; a thread
+/// token is even).
+#[inline(always)]
+fn is_idle(word: usize) -> bool {
+    word <= IDLE_READY
+}
+
+/// The idle word for `inst` as a call leaves it ([`Instance::fast_ready`]).
+#[inline]
+pub(super) fn idle_word<M: Fmi2Model>(inst: &Instance<M>) -> usize {
+    if inst.fast_ready() {
+        IDLE_READY
+    } else {
+        IDLE
+    }
+}
+
 /// The heap block behind an `fmi2Component`.
 #[repr(C)]
 pub(super) struct Slot<M: Fmi2Model> {
     /// [`instance_key`] while the instance lives, 0 once it is freed.
     pub(super) magic: AtomicU64,
-    /// 0, or the [`crate::panic::thread_token`] of the thread inside a call on the instance
-    /// (the panic hook reads it: [`crate::panic::register_owner`]).
+    /// The busy word: [`IDLE`] or [`IDLE_READY`] while no call is inside, else the
+    /// [`crate::panic::thread_token`] of the thread inside a call on the instance (the panic
+    /// hook reads it: [`crate::panic::register_owner`]). The idle value folds the fast paths'
+    /// state and trace tests into the compare-and-swap that takes the flag.
     pub(super) busy: AtomicUsize,
     pub(super) inner: UnsafeCell<Instance<M>>,
 }
 
-pub(super) struct BusyGuard<'a>(&'a AtomicUsize);
+/// The busy flag, held: dropping it gives the flag back with `idle` as the idle word, which is
+/// the word found on entry unless the holder changed the instance and set it again
+/// ([`BusyGuard::set_idle`]).
+pub(super) struct BusyGuard<'a> {
+    flag: &'a AtomicUsize,
+    idle: usize,
+}
+
+impl BusyGuard<'_> {
+    /// The idle word to give the flag back with: [`Instance::idle_word`] of the instance as the
+    /// call leaves it.
+    #[inline(always)]
+    pub(super) fn set_idle(&mut self, idle: usize) {
+        self.idle = idle;
+    }
+}
 
 impl Drop for BusyGuard<'_> {
     #[inline]
     fn drop(&mut self) {
-        self.0.store(0, Ordering::Release);
+        self.flag.store(self.idle, Ordering::Release);
     }
 }
 
@@ -120,17 +161,30 @@ impl<M: Fmi2Model> Slot<M> {
         Some(unsafe { &*p })
     }
 
+    /// Takes the busy flag if nobody holds it, whatever the idle word.
     #[inline]
     pub(super) fn lock(&self) -> Option<BusyGuard<'_>> {
+        match self.take(IDLE) {
+            Err(found) if found == IDLE_READY => self.take(IDLE_READY).ok(),
+            taken => taken.ok(),
+        }
+    }
+
+    /// Takes the busy flag if nobody holds it and the idle word is `idle`; else the word found.
+    #[inline(always)]
+    pub(super) fn take(&self, idle: usize) -> Result<BusyGuard<'_>, usize> {
+        debug_assert!(is_idle(idle));
         self.busy
             .compare_exchange(
-                0,
+                idle,
                 crate::panic::thread_token(),
                 Ordering::Acquire,
                 Ordering::Relaxed,
             )
-            .ok()
-            .map(|_| BusyGuard(&self.busy))
+            .map(|_| BusyGuard {
+                flag: &self.busy,
+                idle,
+            })
     }
 }
 

@@ -157,9 +157,9 @@ unsafe fn do_step_checked<M: Fmi2Model>(
 #[inline(always)]
 unsafe fn do_step_fast<M: Fmi2Model>(c: fmi2Component, t: f64, h: f64) -> Option<fmi2Status> {
     // SAFETY: forwarded contract.
-    let (_busy, inst) = unsafe { enter_fast::<M>(c, Func::DoStep) }?;
+    let (busy, inst) = unsafe { enter_fast::<M>(c, Func::DoStep) }?;
     let end = inst.step_end(t, h)?;
-    Some(run_contained(Func::DoStep, inst, |inst| {
+    Some(run_contained(Func::DoStep, busy, inst, |inst| {
         let outcome = inst.model.do_step(t, h, &inst.logger);
         inst.step_taken(t, end, outcome)
     }))

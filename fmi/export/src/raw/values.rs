@@ -111,7 +111,7 @@ pub unsafe fn get_real<M: Fmi2Model>(
 ) -> fmi2Status {
     if plain_arrays(vr, value, nvr, true) {
         // SAFETY: forwarded contract.
-        if let Some((_busy, inst)) = unsafe { enter_fast::<M>(c, Func::GetReal) } {
+        if let Some((busy, inst)) = unsafe { enter_fast::<M>(c, Func::GetReal) } {
             // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
             // caller's contract, `nvr` readable elements.
             let vrs = unsafe { std::slice::from_raw_parts(vr, nvr) };
@@ -119,7 +119,9 @@ pub unsafe fn get_real<M: Fmi2Model>(
                 // SAFETY: as `vrs`, writable by the caller's contract, and disjoint from `vr`
                 // (`plain_arrays`).
                 let out = unsafe { std::slice::from_raw_parts_mut(value, nvr) };
-                return run_contained(Func::GetReal, inst, |inst| inst.get_real_known(vrs, out));
+                return run_contained(Func::GetReal, busy, inst, |inst| {
+                    inst.get_real_known(vrs, out)
+                });
             }
         }
     }
@@ -141,7 +143,7 @@ pub unsafe fn set_real<M: Fmi2Model>(
 ) -> fmi2Status {
     if plain_arrays(vr, value, nvr, false) {
         // SAFETY: forwarded contract.
-        if let Some((_busy, inst)) = unsafe { enter_fast::<M>(c, Func::SetReal) } {
+        if let Some((busy, inst)) = unsafe { enter_fast::<M>(c, Func::SetReal) } {
             // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
             // caller's contract, `nvr` readable elements each.
             let (vrs, values) = unsafe {
@@ -151,7 +153,7 @@ pub unsafe fn set_real<M: Fmi2Model>(
                 )
             };
             if inst.all_settable(BaseType::Real, vrs) {
-                return run_contained(Func::SetReal, inst, |inst| {
+                return run_contained(Func::SetReal, busy, inst, |inst| {
                     inst.set_real_settable(vrs, values)
                 });
             }
