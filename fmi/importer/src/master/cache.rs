@@ -5,6 +5,8 @@
 use super::error::Result;
 use super::plan::Buf;
 use super::System;
+use crate::error::FmiError;
+use crate::instance::Instance;
 
 /// The Real outputs of one instance that feed any connection, read with one `fmi2GetReal`
 /// and reused by every transfer from it until the instance changes: the master invalidates it
@@ -15,6 +17,16 @@ pub(super) struct ReadCache {
     pub(super) vrs: Vec<u32>,
     pub(super) values: Vec<f64>,
     pub(super) fresh: std::cell::Cell<bool>,
+}
+
+impl ReadCache {
+    /// Reads the outputs into the cache (one `fmi2GetReal`) and marks it fresh.
+    #[inline(never)]
+    pub(super) fn read(&mut self, inst: &Instance) -> std::result::Result<(), FmiError> {
+        inst.get_real_into(&self.vrs, &mut self.values)?;
+        self.fresh.set(true);
+        Ok(())
+    }
 }
 
 impl System {
@@ -46,17 +58,9 @@ impl System {
     /// common one).
     #[inline(never)]
     fn read_into_cache(&mut self, node: usize) -> Result<()> {
-        let cache = &mut self.read_cache[node];
-        match self.nodes[node]
-            .instance
-            .get_real_into(&cache.vrs, &mut cache.values)
-        {
-            Ok(_) => {
-                cache.fresh.set(true);
-                Ok(())
-            }
-            Err(e) => Err(self.fmi(node, "reading connected outputs", e)),
-        }
+        self.read_cache[node]
+            .read(&self.nodes[node].instance)
+            .map_err(|e| self.fmi(node, "reading connected outputs", e))
     }
 
     pub(super) fn read_transfer(&mut self, i: usize) -> Result<()> {

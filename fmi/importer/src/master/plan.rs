@@ -5,6 +5,7 @@
 use super::cache::ReadCache;
 use super::record::Recorder;
 use super::value::Kind;
+use super::wiring::InputFnBox;
 use super::System;
 
 pub(super) enum Buf {
@@ -52,6 +53,9 @@ pub(super) struct InputBatch {
     /// A connection from the instance into itself: then each connection is read and set in
     /// turn (its feedthrough must see the inputs set before), as without batching.
     pub(super) self_fed: bool,
+    /// Every input function Real into a Real slot and every transfer Real from another
+    /// instance: under Gauss–Seidel the batch fills by `System::fill_plain`.
+    pub(super) plain: bool,
 }
 
 impl System {
@@ -144,6 +148,15 @@ impl System {
                 };
                 b.transfer_slots.push((i, slot));
             }
+            b.plain = !b.self_fed
+                && b.fn_slots.iter().all(|&(i, slot)| {
+                    slot.is_some()
+                        && self.inputs[i].to.kind == Kind::Real
+                        && matches!(self.inputs[i].f, InputFnBox::Real(_))
+                })
+                && b.transfer_slots
+                    .iter()
+                    .all(|&(i, _)| matches!(self.transfers[i].buf, Buf::Real(_)));
             b.real = vec![0.0; b.real_vrs.len()];
             b.int = vec![0; b.int_vrs.len()];
             b.boolean = vec![false; b.bool_vrs.len()];

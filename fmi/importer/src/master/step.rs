@@ -7,6 +7,7 @@ use super::plan::{Buf, InputBatch};
 use super::value::{Kind, Value};
 use super::wiring::{InputFnBox, Port};
 use super::{Algorithm, Phase, System};
+use crate::error::FmiError;
 use fmi2::rules::positive_and_finite;
 
 impl System {
@@ -51,6 +52,11 @@ impl System {
     /// Fills `node`'s batch in place (indexing it, not moving it out and back: it is a dozen
     /// vectors, and this runs for every instance at every step).
     pub(super) fn fill_batch(&mut self, node: usize, t: f64, read_now: bool) -> Result<()> {
+        if read_now && self.batches[node].plain {
+            return self
+                .fill_plain(node, t)
+                .map_err(|(src, e)| self.fmi(src, "reading connected outputs", e));
+        }
         for j in 0..self.batches[node].fn_slots.len() {
             let (i, slot) = self.batches[node].fn_slots[j];
             let input = &mut self.inputs[i];
@@ -93,6 +99,46 @@ impl System {
                 Buf::Real(v) => b.real[s..s + v.len()].copy_from_slice(v),
                 Buf::Integer(v) => b.int[s..s + v.len()].copy_from_slice(v),
                 Buf::Boolean(v) => b.boolean[s..s + v.len()].copy_from_slice(v),
+            }
+        }
+        Ok(())
+    }
+
+    /// [`fill_batch`](Self::fill_batch) of a plain batch (`InputBatch::plain`) under
+    /// Gauss–Seidel: the same values in the same order, through borrows of the system's parts
+    /// (so that nothing is looked up again after each call out). An error names the instance
+    /// whose outputs could not be read.
+    fn fill_plain(&mut self, node: usize, t: f64) -> std::result::Result<(), (usize, FmiError)> {
+        let System {
+            nodes,
+            inputs,
+            transfers,
+            read_cache,
+            batches,
+            ..
+        } = self;
+        let InputBatch {
+            real,
+            fn_slots,
+            transfer_slots,
+            ..
+        } = &mut batches[node];
+        for &(i, slot) in fn_slots.iter() {
+            if let (InputFnBox::Real(f), Some(s)) = (&mut inputs[i].f, slot) {
+                real[s] = f(t);
+            }
+        }
+        for &(i, s) in transfer_slots.iter() {
+            let tr = &transfers[i];
+            let cache = &mut read_cache[tr.src];
+            if !cache.fresh.get() {
+                cache
+                    .read(&nodes[tr.src].instance)
+                    .map_err(|e| (tr.src, e))?;
+            }
+            let dst = &mut real[s..s + tr.at.len()];
+            for (slot, &p) in dst.iter_mut().zip(&tr.at) {
+                *slot = cache.values[p];
             }
         }
         Ok(())
