@@ -2,10 +2,11 @@
 //! termination (see the [module docs](super) for the exact semantics), and how the inputs of
 //! one instance are set before its `fmi2DoStep`.
 
+use super::cache::ReadCache;
 use super::error::{MasterError, Result};
-use super::plan::{Buf, InputBatch};
+use super::plan::{Buf, InputBatch, Transfer};
 use super::value::{Kind, Value};
-use super::wiring::{InputFnBox, Port};
+use super::wiring::{InputFn, InputFnBox, Node, Port};
 use super::{Algorithm, Phase, System};
 use crate::error::FmiError;
 use fmi2::rules::positive_and_finite;
@@ -105,43 +106,20 @@ impl System {
     }
 
     /// [`fill_batch`](Self::fill_batch) of a plain batch (`InputBatch::plain`) under
-    /// Gauss–Seidel: the same values in the same order, through borrows of the system's parts
-    /// (so that nothing is looked up again after each call out). An error names the instance
-    /// whose outputs could not be read.
+    /// Gauss–Seidel: see [`Parts::fill_plain`].
     fn fill_plain(&mut self, node: usize, t: f64) -> std::result::Result<(), (usize, FmiError)> {
-        let System {
-            nodes,
-            inputs,
-            transfers,
-            read_cache,
-            batches,
-            ..
-        } = self;
-        let InputBatch {
-            real,
-            fn_slots,
-            transfer_slots,
-            ..
-        } = &mut batches[node];
-        for &(i, slot) in fn_slots.iter() {
-            if let (InputFnBox::Real(f), Some(s)) = (&mut inputs[i].f, slot) {
-                real[s] = f(t);
-            }
+        self.parts().fill_plain(node, t)
+    }
+
+    /// The system's vectors, borrowed apart.
+    fn parts(&mut self) -> Parts<'_> {
+        Parts {
+            nodes: &self.nodes,
+            inputs: &mut self.inputs,
+            transfers: &self.transfers,
+            read_cache: &mut self.read_cache,
+            batches: &mut self.batches,
         }
-        for &(i, s) in transfer_slots.iter() {
-            let tr = &transfers[i];
-            let cache = &mut read_cache[tr.src];
-            if !cache.fresh.get() {
-                cache
-                    .read(&nodes[tr.src].instance)
-                    .map_err(|e| (tr.src, e))?;
-            }
-            let dst = &mut real[s..s + tr.at.len()];
-            for (slot, &p) in dst.iter_mut().zip(&tr.at) {
-                *slot = cache.values[p];
-            }
-        }
-        Ok(())
     }
 
     pub(super) fn write_batch(&self, node: usize, b: &InputBatch) -> Result<()> {
@@ -266,26 +244,33 @@ impl System {
         }
         let gauss_seidel = self.algorithm == Algorithm::GaussSeidel;
         let mut stop = None;
-        for k in 0..n {
-            if self.batches[k].self_fed {
-                self.apply_inputs(k, t)?;
-                for i in self.transfers_into[k].clone() {
-                    if gauss_seidel {
-                        self.read_transfer(i)?;
+        if gauss_seidel && self.batches.iter().all(|b| b.plain) {
+            stop = self
+                .parts()
+                .step_plain(t, h)
+                .map_err(|(k, what, e)| self.fmi(k, what, e))?;
+        } else {
+            for k in 0..n {
+                if self.batches[k].self_fed {
+                    self.apply_inputs(k, t)?;
+                    for i in self.transfers_into[k].clone() {
+                        if gauss_seidel {
+                            self.read_transfer(i)?;
+                        }
+                        self.write_transfer(i)?;
                     }
-                    self.write_transfer(i)?;
+                } else {
+                    self.set_batched(k, t, gauss_seidel)?;
                 }
-            } else {
-                self.set_batched(k, t, gauss_seidel)?;
-            }
-            self.touched(k);
-            self.nodes[k]
-                .instance
-                .do_step(t, h, true)
-                .map_err(|e| self.fmi(k, "fmi2DoStep", e))?;
-            let outcome = self.nodes[k].instance.last_step_outcome();
-            if stop.is_none() && outcome.is_some_and(|o| o.terminate_simulation) {
-                stop = Some(k);
+                self.touched(k);
+                self.nodes[k]
+                    .instance
+                    .do_step(t, h, true)
+                    .map_err(|e| self.fmi(k, "fmi2DoStep", e))?;
+                let outcome = self.nodes[k].instance.last_step_outcome();
+                if stop.is_none() && outcome.is_some_and(|o| o.terminate_simulation) {
+                    stop = Some(k);
+                }
             }
         }
         self.time = t + h;
@@ -332,5 +317,83 @@ impl System {
                 .map_err(|e| self.fmi(k, "fmi2Terminate", e))?;
         }
         Ok(())
+    }
+}
+
+/// The parts of a [`System`] one step of plain batches uses, borrowed apart so that nothing is
+/// looked up again after each call out of the master (into an FMU or an input function).
+struct Parts<'a> {
+    nodes: &'a [Node],
+    inputs: &'a mut [InputFn],
+    transfers: &'a [Transfer],
+    read_cache: &'a mut [ReadCache],
+    batches: &'a mut [InputBatch],
+}
+
+impl Parts<'_> {
+    /// Fills `node`'s plain batch (`InputBatch::plain`) for Gauss–Seidel: the input
+    /// functions at `t`, then every transfer from its source's read cache, read anew if the
+    /// source changed; the same values in the same order as `System::fill_batch`. An error
+    /// names the instance whose outputs could not be read.
+    #[inline(always)]
+    fn fill_plain(&mut self, node: usize, t: f64) -> std::result::Result<(), (usize, FmiError)> {
+        let InputBatch {
+            real,
+            fn_slots,
+            transfer_slots,
+            ..
+        } = &mut self.batches[node];
+        for &(i, slot) in fn_slots.iter() {
+            if let (InputFnBox::Real(f), Some(s)) = (&mut self.inputs[i].f, slot) {
+                real[s] = f(t);
+            }
+        }
+        for &(i, s) in transfer_slots.iter() {
+            let tr = &self.transfers[i];
+            let cache = &mut self.read_cache[tr.src];
+            if !cache.fresh.get() {
+                cache
+                    .read(&self.nodes[tr.src].instance)
+                    .map_err(|e| (tr.src, e))?;
+            }
+            let (dst, values) = (&mut real[s..s + tr.at.len()], &cache.values[..]);
+            for (slot, &p) in dst.iter_mut().zip(&tr.at) {
+                *slot = values[p];
+            }
+        }
+        Ok(())
+    }
+
+    /// One Gauss–Seidel step `t → t + h` of a system whose batches are all plain: per instance
+    /// in order, its batch filled and set with one `fmi2SetReal`, then its `fmi2DoStep` (the
+    /// general loop of `System::step_inner` does the same, call for call). The first instance
+    /// that asked to terminate, if any; an error names the instance and the call.
+    fn step_plain(
+        &mut self,
+        t: f64,
+        h: f64,
+    ) -> std::result::Result<Option<usize>, (usize, &'static str, FmiError)> {
+        let mut stop = None;
+        for k in 0..self.nodes.len() {
+            self.fill_plain(k, t)
+                .map_err(|(src, e)| (src, "reading connected outputs", e))?;
+            let inst = &self.nodes[k].instance;
+            // The instance's outputs may change from here: its cached reads are stale.
+            self.read_cache[k].fresh.set(false);
+            let b = &self.batches[k];
+            if !b.real_vrs.is_empty() {
+                inst.set_real(&b.real_vrs, &b.real)
+                    .map_err(|e| (k, "setting inputs", e))?;
+            }
+            inst.do_step(t, h, true).map_err(|e| (k, "fmi2DoStep", e))?;
+            if stop.is_none()
+                && inst
+                    .last_step_outcome()
+                    .is_some_and(|o| o.terminate_simulation)
+            {
+                stop = Some(k);
+            }
+        }
+        Ok(stop)
     }
 }
