@@ -236,6 +236,7 @@ impl Fmu {
                 fatal: Cell::new(false),
                 experiment: Cell::new(Experiment::DEFAULT),
                 last_step: Cell::new(None),
+                plans: values::Plans::default(),
             }),
             None => {
                 logging::deregister(&env);
@@ -274,6 +275,8 @@ pub struct Instance {
     experiment: Cell<Experiment>,
     /// FMI 3.0: the out-arguments of the last `fmi3DoStep`.
     last_step: Cell<Option<StepOutcome>>,
+    /// FMI 3.0 with arrays: the gather plans of the value-reference lists asked recently.
+    plans: values::Plans,
 }
 
 // SAFETY: the component pointer is owned by this Instance only; FMI 2.0 and FMI 3.0 allow an

@@ -4,9 +4,11 @@
 //! with `nValues` the sum of the sizes (Float64 and Int32); booleans converted to and from `fmi2Boolean` (C `int`) or
 //! `fmi3Boolean` (one byte), strings copied in and out.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::ffi::{CStr, CString};
 use std::ptr;
+use std::sync::Arc;
 
 use fmi2::abi::fmi2_boolean as fmi_bool;
 use fmi2::Status;
@@ -24,7 +26,27 @@ pub(super) struct Gathered {
     pub(super) call: Vec<u32>,
     pub(super) pos: Vec<usize>,
     pub(super) total: usize,
+    /// For a set that names only some elements of an array: the view value references of
+    /// every element of the call, read first so that the others keep their values (empty
+    /// when `vrs` covers every element).
+    pub(super) read_first: Vec<u32>,
 }
+
+/// How many value-reference lists an instance keeps the plan of ([`Plans`]).
+const PLANS_KEPT: usize = 16;
+
+/// The gather plans ([`Gathered`], or `None`: only scalars) of the value-reference lists an
+/// FMI 3.0 instance with arrays was asked last. A master asks the same few lists at every
+/// step: a plan found again costs one comparison of the lists, instead of a hash lookup per
+/// value reference and the plan's allocations.
+#[derive(Default)]
+pub(super) struct Plans(RefCell<Vec<Plan>>);
+
+/// A value-reference list and its plan ([`Plans`]).
+type Plan = (Box<[u32]>, Option<Arc<Gathered>>);
+
+/// How many values a gathered call moves through a buffer on the stack (more: on the heap).
+const STACK_VALUES: usize = 64;
 
 impl Instance {
     /// `None` unless `vrs` names an array element of the view (`crate::view::Elements`).
@@ -36,7 +58,7 @@ impl Instance {
         let mut call = Vec::new();
         let mut start: HashMap<u32, usize> = HashMap::new();
         let mut total = 0;
-        let pos = vrs
+        let pos: Vec<usize> = vrs
             .iter()
             .map(|vr| {
                 let (a, i) = el.of.get(vr).copied().unwrap_or((*vr, 0));
@@ -49,7 +71,45 @@ impl Instance {
                 s + i
             })
             .collect();
-        Some(Gathered { call, pos, total })
+        let mut covered = pos.clone();
+        covered.sort_unstable();
+        covered.dedup();
+        let mut read_first = Vec::new();
+        if covered.len() < total {
+            // the current values, read element by element through the view
+            for a in &call {
+                let n = el.len.get(a).copied().unwrap_or(1);
+                read_first.extend((0..n).map(|i| {
+                    el.of
+                        .iter()
+                        .find(|(_, &(x, j))| x == *a && j == i)
+                        .map_or(*a, |(v, _)| *v)
+                }));
+            }
+        }
+        Some(Gathered {
+            call,
+            pos,
+            total,
+            read_first,
+        })
+    }
+
+    /// [`Instance::gather`] of `vrs`, from [`Plans`] when it was asked recently.
+    fn plan(&self, vrs: &[u32]) -> Option<Arc<Gathered>> {
+        if self.fmu.inner.elements.of.is_empty() {
+            return None;
+        }
+        if let Some((_, g)) = self.plans.0.borrow().iter().find(|(k, _)| **k == *vrs) {
+            return g.clone();
+        }
+        let g = self.gather(vrs).map(Arc::new);
+        let mut plans = self.plans.0.borrow_mut();
+        if plans.len() == PLANS_KEPT {
+            plans.remove(0);
+        }
+        plans.push((vrs.into(), g.clone()));
+        g
     }
 
     /// [`Instance::gather`], or `vrs` as they are (scalars).
@@ -58,6 +118,7 @@ impl Instance {
             call: vrs.to_vec(),
             pos: (0..vrs.len()).collect(),
             total: vrs.len(),
+            read_first: Vec::new(),
         })
     }
 
@@ -69,15 +130,16 @@ impl Instance {
         out: &mut [T],
         raw: impl Fn(&[u32], &mut [T]) -> Result<Status, FmiError>,
     ) -> Result<Status, FmiError> {
-        let Some(g) = self.gather(vrs) else {
+        let Some(g) = self.plan(vrs) else {
             return raw(vrs, out);
         };
-        let mut buf = vec![T::default(); g.total];
-        let status = raw(&g.call, &mut buf)?;
-        for (o, p) in out.iter_mut().zip(&g.pos) {
-            *o = buf[*p];
-        }
-        Ok(status)
+        with_buffer(g.total, |buf| {
+            let status = raw(&g.call, buf)?;
+            for (o, p) in out.iter_mut().zip(&g.pos) {
+                *o = buf[*p];
+            }
+            Ok(status)
+        })
     }
 
     /// An FMI 3.0 set through `raw`, whole arrays in the one call: an array of which `vrs`
@@ -89,32 +151,18 @@ impl Instance {
         get: impl Fn(&[u32], &mut [T]) -> Result<Status, FmiError>,
         raw: impl Fn(&[u32], &[T]) -> Result<Status, FmiError>,
     ) -> Result<Status, FmiError> {
-        let Some(g) = self.gather(vrs) else {
+        let Some(g) = self.plan(vrs) else {
             return raw(vrs, values);
         };
-        let mut buf = vec![T::default(); g.total];
-        let mut covered = g.pos.clone();
-        covered.sort_unstable();
-        covered.dedup();
-        if covered.len() < g.total {
-            let el = &self.fmu.inner.elements;
-            // the current values, read element by element through the view
-            let mut view_vrs = Vec::with_capacity(g.total);
-            for a in &g.call {
-                let n = el.len.get(a).copied().unwrap_or(1);
-                view_vrs.extend((0..n).map(|i| {
-                    el.of
-                        .iter()
-                        .find(|(_, &(x, j))| x == *a && j == i)
-                        .map_or(*a, |(v, _)| *v)
-                }));
+        with_buffer(g.total, |buf| {
+            if !g.read_first.is_empty() {
+                get(&g.read_first, buf)?;
             }
-            get(&view_vrs, &mut buf)?;
-        }
-        for (v, p) in values.iter().zip(&g.pos) {
-            buf[*p] = *v;
-        }
-        raw(&g.call, &buf)
+            for (v, p) in values.iter().zip(&g.pos) {
+                buf[*p] = *v;
+            }
+            raw(&g.call, buf)
+        })
     }
 
     /// `fmi2GetReal` / `fmi3GetFloat64`.
@@ -344,5 +392,16 @@ impl Instance {
             // SAFETY: `ptrs` holds `vrs.len()` C strings that outlive the call.
             unsafe { (api.fmi2SetString)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }
         })
+    }
+}
+
+/// Runs `f` on a buffer of `n` default values: on the stack up to [`STACK_VALUES`], else on
+/// the heap.
+fn with_buffer<T: Copy + Default, R>(n: usize, f: impl FnOnce(&mut [T]) -> R) -> R {
+    if n <= STACK_VALUES {
+        let mut buf = [T::default(); STACK_VALUES];
+        f(&mut buf[..n])
+    } else {
+        f(&mut vec![T::default(); n])
     }
 }
