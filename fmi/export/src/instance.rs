@@ -320,10 +320,26 @@ pub(crate) struct Instance<M: Fmi2Model> {
     arrays: Arrays,
     /// Backing store of the strings returned by the last `fmi2GetString`.
     strings: Vec<CString>,
+    /// FMI 3.0: the value-reference lists the fast paths were asked recently, expanded and
+    /// checked ([`Instance::fmi3_list`]).
+    pub(crate) fmi3_lists: Vec<Fmi3List>,
     /// `state::gate_base(api, kind)`, fixed at instantiation: a call's gate bit is this plus
     /// the state.
     gate_base: u8,
 }
+
+/// An FMI 3.0 value-reference list of one base type as the fast paths of `fmi3GetFloat64` and
+/// `fmi3SetFloat64` met it, with its elements ([`Arrays::expand`]): every one known with that
+/// base type, none the `time` reference (checked once, when the list is first met; the index
+/// and the arrays are fixed at instantiation, so the check holds for the instance's life).
+pub(crate) struct Fmi3List {
+    ty: BaseType,
+    vrs: Box<[u32]>,
+    pub(crate) elements: Box<[u32]>,
+}
+
+/// How many value-reference lists an instance keeps ([`Instance::fmi3_list`]).
+const FMI3_LISTS_KEPT: usize = 16;
 
 /// The FMI 3.0 arrays of a table: each array's value reference with its elements' (the rows'
 /// value references, in table order), and the elements FMI 3.0 does not address by their own
@@ -401,6 +417,7 @@ impl<M: Fmi2Model> Instance<M> {
             ctor,
             index,
             strings: Vec::new(),
+            fmi3_lists: Vec::new(),
         })
     }
 
@@ -511,6 +528,50 @@ impl<M: Fmi2Model> Instance<M> {
             ));
         }
         Ok(e)
+    }
+
+    /// FMI 3.0, for the fast paths: the index in [`Instance::fmi3_lists`] of `vrs` (of base
+    /// type `ty`), whose elements number `n_values`, every one known with `ty` and none the
+    /// `time` reference; `None` for anything else (the checked path says what). A list met for
+    /// the first time is expanded and checked out of line, and kept (the last 16).
+    #[inline(always)]
+    pub(crate) fn fmi3_list(
+        &mut self,
+        ty: BaseType,
+        vrs: &[u32],
+        n_values: usize,
+    ) -> Option<usize> {
+        match self
+            .fmi3_lists
+            .iter()
+            .position(|l| l.ty == ty && *l.vrs == *vrs)
+        {
+            Some(k) => (self.fmi3_lists[k].elements.len() == n_values).then_some(k),
+            None => self.new_fmi3_list(ty, vrs, n_values),
+        }
+    }
+
+    /// [`fmi3_list`](Self::fmi3_list) for a list not kept: expanded, checked and kept if it
+    /// passes.
+    #[cold]
+    #[inline(never)]
+    fn new_fmi3_list(&mut self, ty: BaseType, vrs: &[u32], n_values: usize) -> Option<usize> {
+        let elements = self.arrays.expand(vrs).ok()?;
+        if elements.len() != n_values
+            || elements.contains(&fmi3::TIME_VALUE_REFERENCE)
+            || !self.all_known(ty, &elements)
+        {
+            return None;
+        }
+        if self.fmi3_lists.len() == FMI3_LISTS_KEPT {
+            self.fmi3_lists.remove(0);
+        }
+        self.fmi3_lists.push(Fmi3List {
+            ty,
+            vrs: vrs.into(),
+            elements: elements.into_owned().into(),
+        });
+        Some(self.fmi3_lists.len() - 1)
     }
 
     /// Checks that every value reference exists with this base type: [`all_known`], the fast

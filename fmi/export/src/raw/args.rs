@@ -145,6 +145,32 @@ pub(super) fn plain_arrays<A, B>(a: *const A, b: *const B, n: usize, disjoint_to
     d.wrapping_sub(n * sa) <= (n * (sa + sb)).wrapping_neg()
 }
 
+/// [`plain_arrays`] for FMI 3.0's arrays of different lengths (`valueReferences[]` of `na`
+/// and `values[]` of `nb` elements): at least one element each, both non-NULL and aligned, the
+/// lengths [`input`]/[`output`] accept, and (if `disjoint_too`) not overlapping; the overlap
+/// test as there, with `d − na·|A| ≤ −(na·|A| + nb·|B|)`. (Two length tests instead of
+/// [`plain_arrays`]' one: that one stays as it is for FMI 2.0's hot path.)
+#[inline(always)]
+pub(super) fn plain_arrays2<A, B>(
+    a: *const A,
+    na: usize,
+    b: *const B,
+    nb: usize,
+    disjoint_too: bool,
+) -> bool {
+    let (sa, sb) = (size_of::<A>(), size_of::<B>());
+    // Each array's bytes ≤ isize::MAX, so their sum does not wrap.
+    let ok = na.wrapping_sub(1) < isize::MAX as usize / sa.max(1)
+        && nb.wrapping_sub(1) < isize::MAX as usize / sb.max(1)
+        && non_null_and_aligned(a as usize, std::mem::align_of::<A>())
+        && non_null_and_aligned(b as usize, std::mem::align_of::<B>());
+    if !ok || !disjoint_too {
+        return ok;
+    }
+    let d = (b as usize).wrapping_sub(a as usize);
+    d.wrapping_sub(na * sa) <= (na * sa + nb * sb).wrapping_neg()
+}
+
 /// Byte range of an array argument, for overlap checks.
 #[inline]
 pub(super) fn span<T>(p: *const T, n: usize) -> (usize, usize) {
@@ -255,6 +281,51 @@ mod tests {
         assert!(!plain_arrays(a, (base + 4) as *const f64, 1, false));
         assert!(!plain_arrays(a, buf.as_ptr(), usize::MAX / 8, false));
         assert!(!plain_arrays(a, buf.as_ptr(), usize::MAX, false));
+    }
+
+    /// [`plain_arrays2`] likewise, for lengths that differ.
+    #[test]
+    fn plain_arrays2_agrees_with_the_checked_path() {
+        let buf = [0u64; 64];
+        let base = buf.as_ptr() as usize;
+        for na in [0usize, 1, 2, 5, 17] {
+            for nb in [0usize, 1, 3, 8, 17] {
+                for off_a in (0..64).step_by(4) {
+                    for off_b in (0..64).step_by(4) {
+                        let a = (base + off_a) as *const u32;
+                        let b = (base + off_b) as *const f64;
+                        // SAFETY: NULL, alignment and length are checked before any access,
+                        // and the slices are never formed (only the checks run).
+                        let checked = unsafe {
+                            input(a, na, "a").is_ok()
+                                && check(b, nb, "b").is_ok()
+                                && disjoint(span(b, nb), "b", &[(span(a, na), "a")]).is_ok()
+                        };
+                        let fast = plain_arrays2(a, na, b, nb, true);
+                        let at = format!("na {na}, nb {nb}, a +{off_a}, b +{off_b}");
+                        assert!(!fast || checked, "{at}");
+                        if na > 0 && nb > 0 {
+                            assert_eq!(fast, checked, "{at}");
+                        }
+                        if na == nb {
+                            assert_eq!(fast, plain_arrays(a, b, na, true), "{at}");
+                        }
+                    }
+                }
+            }
+        }
+        let a = buf.as_ptr() as *const u32;
+        assert!(!plain_arrays2(
+            std::ptr::null::<u32>(),
+            1,
+            buf.as_ptr(),
+            1,
+            false
+        ));
+        assert!(!plain_arrays2(a, 1, std::ptr::null::<f64>(), 1, false));
+        assert!(!plain_arrays2(a, 1, (base + 4) as *const f64, 1, false));
+        assert!(!plain_arrays2(a, 1, buf.as_ptr(), usize::MAX / 8, false));
+        assert!(!plain_arrays2(a, usize::MAX / 4, buf.as_ptr(), 1, false));
     }
 
     /// Each refusal is worded as before the checks stopped building messages.

@@ -327,9 +327,51 @@ macro_rules! getter3 {
 }
 
 getter3!(
-    /// `fmi3GetFloat64`, including `time` at [`::fmi3::TIME_VALUE_REFERENCE`].
-    get_float64, GetFloat64, fmi3Float64, Real, get_float64
+    /// `fmi3GetFloat64` with every check and its message ([`get_float64`] tries the common
+    /// case first), including `time` at [`::fmi3::TIME_VALUE_REFERENCE`].
+    #[cold]
+    #[inline(never)]
+    get_float64_checked, GetFloat64, fmi3Float64, Real, get_float64
 );
+
+/// `fmi3GetFloat64`: the common case (a live instance of this model, not busy, in a state
+/// that admits the call, not tracing calls, plain arrays, a value-reference list whose
+/// elements are known Float64 variables and number `n_values`, [`Instance::fmi3_list`])
+/// inline; anything else, before anything was touched, through [`get_float64_checked`], which
+/// repeats the checks and says what failed.
+///
+/// # Safety
+/// `c` an instance of this FMU; `vr` an array of `nvr` value references and `values` one of
+/// `n_values` elements (either NULL when its length is 0).
+pub unsafe fn get_float64<M: Fmi2Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *mut fmi3Float64,
+    n_values: usize,
+) -> fmi3Status {
+    if plain_arrays2(vr, nvr, values, n_values, true) {
+        // SAFETY: forwarded contract.
+        if let Some((busy, inst)) = unsafe { enter_fast::<M>(c, Func3::GetFloat64) } {
+            // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays2`) and, by the
+            // caller's contract, `nvr` readable elements.
+            let vrs = unsafe { std::slice::from_raw_parts(vr, nvr) };
+            if let Some(k) = inst.fmi3_list(BaseType::Real, vrs, n_values) {
+                // SAFETY: as `vrs`, `n_values` writable elements by the caller's contract,
+                // and disjoint from `vr` (`plain_arrays2`).
+                let out = unsafe { std::slice::from_raw_parts_mut(values, n_values) };
+                let elements = std::mem::take(&mut inst.fmi3_lists[k].elements);
+                return run_contained(Func3::GetFloat64, busy, inst, |inst| {
+                    let r = inst.get_real_known(&elements, out);
+                    inst.fmi3_lists[k].elements = elements;
+                    r
+                });
+            }
+        }
+    }
+    // SAFETY: forwarded contract.
+    unsafe { get_float64_checked::<M>(c, vr, nvr, values, n_values) }
+}
 getter3!(
     /// `fmi3GetInt32`.
     get_int32, GetInt32, fmi3Int32, Integer, get_integer
@@ -377,9 +419,52 @@ macro_rules! setter3 {
 }
 
 setter3!(
-    /// `fmi3SetFloat64`.
-    set_float64, SetFloat64, fmi3Float64, Real, set_real
+    /// `fmi3SetFloat64` with every check and its message ([`set_float64`] tries the common
+    /// case first).
+    #[cold]
+    #[inline(never)]
+    set_float64_checked, SetFloat64, fmi3Float64, Real, set_real
 );
+
+/// `fmi3SetFloat64`: the common case (as for [`get_float64`], every element settable in the
+/// present state) inline; anything else through [`set_float64_checked`].
+///
+/// # Safety
+/// `c` an instance of this FMU; `vr` an array of `nvr` value references and `values` one of
+/// `n_values` elements (either NULL when its length is 0).
+pub unsafe fn set_float64<M: Fmi2Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const fmi3Float64,
+    n_values: usize,
+) -> fmi3Status {
+    if plain_arrays2(vr, nvr, values, n_values, false) {
+        // SAFETY: forwarded contract.
+        if let Some((busy, inst)) = unsafe { enter_fast::<M>(c, Func3::SetFloat64) } {
+            // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays2`) and, by the
+            // caller's contract, `nvr` and `n_values` readable elements.
+            let (vrs, vals) = unsafe {
+                (
+                    std::slice::from_raw_parts(vr, nvr),
+                    std::slice::from_raw_parts(values, n_values),
+                )
+            };
+            if let Some(k) = inst.fmi3_list(BaseType::Real, vrs, n_values) {
+                if inst.all_settable(BaseType::Real, &inst.fmi3_lists[k].elements) {
+                    let elements = std::mem::take(&mut inst.fmi3_lists[k].elements);
+                    return run_contained(Func3::SetFloat64, busy, inst, |inst| {
+                        let r = inst.set_real_settable(&elements, vals);
+                        inst.fmi3_lists[k].elements = elements;
+                        r
+                    });
+                }
+            }
+        }
+    }
+    // SAFETY: forwarded contract.
+    unsafe { set_float64_checked::<M>(c, vr, nvr, values, n_values) }
+}
 setter3!(
     /// `fmi3SetInt32`.
     set_int32, SetInt32, fmi3Int32, Integer, set_integer
@@ -665,6 +750,106 @@ pub unsafe fn get_output_derivatives<M: Fmi2Model>(
 /// `c` an instance of this FMU; the four output pointers NULL or writable.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn do_step<M: Fmi2Model>(
+    c: fmi3Instance,
+    current_communication_point: fmi3Float64,
+    communication_step_size: fmi3Float64,
+    no_set_fmu_state_prior_to_current_point: fmi3Boolean,
+    event_handling_needed: *mut fmi3Boolean,
+    terminate_simulation: *mut fmi3Boolean,
+    early_return: *mut fmi3Boolean,
+    last_successful_time: *mut fmi3Float64,
+) -> fmi3Status {
+    let (t, h) = (current_communication_point, communication_step_size);
+    let (event, term, early, last) = (
+        event_handling_needed,
+        terminate_simulation,
+        early_return,
+        last_successful_time,
+    );
+    if plain_step_outputs(event, term, early, last) {
+        // SAFETY: forwarded contract; the four outputs are plain (checked just above).
+        if let Some(status) = unsafe { do_step_fast::<M>(c, t, h, [event, term, early], last) } {
+            return status;
+        }
+    }
+    // SAFETY: forwarded contract.
+    unsafe {
+        do_step_checked::<M>(
+            c,
+            t,
+            h,
+            no_set_fmu_state_prior_to_current_point,
+            event,
+            term,
+            early,
+            last,
+        )
+    }
+}
+
+/// Whether `fmi3DoStep`'s four outputs are what the checked path's tests accept, tested
+/// without building a message: each non-NULL, `lastSuccessfulTime` aligned, no two
+/// overlapping (three one-byte flags, one eight-byte time).
+#[inline(always)]
+fn plain_step_outputs(
+    event: *mut fmi3Boolean,
+    term: *mut fmi3Boolean,
+    early: *mut fmi3Boolean,
+    last: *mut fmi3Float64,
+) -> bool {
+    let (e, t, r, l) = (event as usize, term as usize, early as usize, last as usize);
+    // A flag's byte outside `[l, l + 8)`.
+    let apart_from_last = |x: usize| x != 0 && x.wrapping_sub(l) >= 8;
+    non_null_and_aligned(l, std::mem::align_of::<fmi3Float64>())
+        && apart_from_last(e)
+        && apart_from_last(t)
+        && apart_from_last(r)
+        && e != t
+        && e != r
+        && t != r
+}
+
+/// The common `fmi3DoStep`: as the common `fmi2DoStep` (`raw::stepping`), then the four
+/// outputs written as the checked path writes them. `None` before anything was touched.
+///
+/// # Safety
+/// `c` an instance of this FMU; `flags` (eventHandlingNeeded, terminateSimulation,
+/// earlyReturn) and `last` writable and plain ([`plain_step_outputs`]).
+#[inline(always)]
+unsafe fn do_step_fast<M: Fmi2Model>(
+    c: fmi3Instance,
+    t: f64,
+    h: f64,
+    flags: [*mut fmi3Boolean; 3],
+    last: *mut fmi3Float64,
+) -> Option<fmi3Status> {
+    // SAFETY: forwarded contract.
+    let (busy, inst) = unsafe { enter_fast::<M>(c, Func3::DoStep) }?;
+    let end = inst.step_end(t, h)?;
+    Some(run_contained(Func3::DoStep, busy, inst, |inst| {
+        let outcome = inst.model.do_step(t, h, &inst.logger);
+        let result = inst.step_taken(t, end, outcome);
+        let [event, term, early] = flags;
+        // SAFETY: each non-NULL, aligned and apart from the others (the caller's test),
+        // writable by the caller's contract.
+        unsafe {
+            *event = fmi3False;
+            *early = fmi3False;
+            *term = fmi3_boolean(inst.terminate_requested());
+            *last = inst.last_successful_time();
+        }
+        result
+    }))
+}
+
+/// `fmi3DoStep` with every check and its message ([`do_step`] tries the common case first).
+///
+/// # Safety
+/// `c` an instance of this FMU; each out-pointer NULL or writable.
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn do_step_checked<M: Fmi2Model>(
     c: fmi3Instance,
     current_communication_point: fmi3Float64,
     communication_step_size: fmi3Float64,
