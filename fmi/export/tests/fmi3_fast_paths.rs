@@ -70,21 +70,14 @@ impl Fmi2Model for Arr {
                 VariableInfo::new("u", VR_U, B::Real, C::Input, V::Continuous),
                 VariableInfo::new("fault", VR_FAULT, B::Real, C::Input, V::Continuous),
             ];
-            for i in 0..3 {
-                v.push(array_row(
-                    ["a1", "a2", "a3"][i],
-                    VR_A + i as u32,
-                    C::Input,
-                    VR_A,
-                ));
-            }
-            for i in 0..3 {
-                v.push(array_row(
-                    ["y1", "y2", "y3"][i],
-                    VR_Y + i as u32,
-                    C::Output,
-                    VR_Y,
-                ));
+            let arrays = [
+                (["a1", "a2", "a3"], VR_A, C::Input),
+                (["y1", "y2", "y3"], VR_Y, C::Output),
+            ];
+            for (names, array, causality) in arrays {
+                for (i, name) in names.into_iter().enumerate() {
+                    v.push(array_row(name, array + i as u32, causality, array));
+                }
             }
             v
         })
