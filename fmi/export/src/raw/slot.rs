@@ -79,7 +79,7 @@ pub(super) fn snapshot_key<M: Fmi2Model>() -> u64 {
 pub(super) const IDLE: usize = 0;
 /// The busy word of an instance nobody is calling, in the state the fast paths serve without
 /// asking the gate: an FMI 2.0 Co-Simulation instance in *stepComplete*, calls not traced
-/// ([`Instance::idle_word`]). Odd, so never a [`crate::panic::thread_token`].
+/// ([`Instance::fast_ready`], [`idle_word`]). Odd, so never a [`crate::panic::thread_token`].
 pub(super) const IDLE_READY: usize = 1;
 
 /// Whether a busy word says nobody is inside a call ([`IDLE`] or [`IDLE_READY`]; a thread

@@ -54,7 +54,7 @@ pub(super) struct InputBatch {
     /// turn (its feedthrough must see the inputs set before), as without batching.
     pub(super) self_fed: bool,
     /// Every input function Real into a Real slot and every transfer Real from another
-    /// instance: under Gauss–Seidel the batch fills by `System::fill_plain`.
+    /// instance: under Gauss–Seidel the batch fills by `Parts::fill_plain`.
     pub(super) plain: bool,
 }
 

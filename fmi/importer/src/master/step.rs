@@ -55,6 +55,7 @@ impl System {
     pub(super) fn fill_batch(&mut self, node: usize, t: f64, read_now: bool) -> Result<()> {
         if read_now && self.batches[node].plain {
             return self
+                .parts()
                 .fill_plain(node, t)
                 .map_err(|(src, e)| self.fmi(src, "reading connected outputs", e));
         }
@@ -103,12 +104,6 @@ impl System {
             }
         }
         Ok(())
-    }
-
-    /// [`fill_batch`](Self::fill_batch) of a plain batch (`InputBatch::plain`) under
-    /// Gauss–Seidel: see [`Parts::fill_plain`].
-    fn fill_plain(&mut self, node: usize, t: f64) -> std::result::Result<(), (usize, FmiError)> {
-        self.parts().fill_plain(node, t)
     }
 
     /// The system's vectors, borrowed apart.
