@@ -404,3 +404,43 @@ fn a_source_read_for_several_instances_is_read_anew_after_it_changes() {
         assert_eq!(column(&sys, "c.x"), vec![-1.0, c_x1, c_x2], "{algorithm:?}");
     }
 }
+
+/// A call that fails in a step of plain batches (every transfer Real, the master's plain
+/// Gauss–Seidel loop with its inline FMI 2.0 calls): the step fails, naming the instance, the
+/// call and the FMU's reason from its log, and the system takes no more steps; an instance
+/// that returned fmi2Fatal is not called again (the refusal says so).
+#[test]
+fn a_call_failing_in_a_plain_step_names_the_instance_the_call_and_the_reason() {
+    let t = dahlquist_fmu();
+    let mut sys = ring(&t, Algorithm::GaussSeidel);
+    sys.initialize(0.0, 1.0).unwrap();
+    sys.step(H).unwrap();
+    // b terminated behind the master's back: its fmi2SetReal of u is refused.
+    sys.instance("b").unwrap().terminate().unwrap();
+    let msg = sys.step(H).unwrap_err().to_string();
+    for part in [
+        "setting inputs of instance \"b\"",
+        "fmi2SetReal returned fmi2Error",
+        "input set in a wrong state",
+    ] {
+        assert!(msg.contains(part), "{part:?} not in {msg}");
+    }
+    assert!(matches!(sys.step(H).unwrap_err(), MasterError::Phase(_)));
+    assert_eq!(sys.steps(), 1);
+
+    let mut sys = ring(&t, Algorithm::GaussSeidel);
+    sys.initialize(0.0, 1.0).unwrap();
+    // c made Fatal (an infinite step): the master's next call to it (a reads c.y first) is
+    // refused unmade.
+    let c = sys.instance("c").unwrap();
+    assert!(c.do_step(0.0, f64::INFINITY, true).is_err());
+    assert!(c.is_fatal());
+    let msg = sys.step(H).unwrap_err().to_string();
+    for part in [
+        "reading connected outputs of instance \"c\"",
+        "fmi2GetReal was not called",
+        "fmi2Fatal earlier",
+    ] {
+        assert!(msg.contains(part), "{part:?} not in {msg}");
+    }
+}

@@ -383,6 +383,45 @@ impl Instance {
         }
     }
 
+    /// The common case of [`Self::call`] for the hot wrappers (`fmi2SetReal`, `fmi2GetReal`,
+    /// `fmi2DoStep`), small enough to be inlined into the master's loop: an FMI 2.0 instance
+    /// that has not returned Fatal makes the call, `fmi2OK` without conversion. `None` (nothing
+    /// called) for anything else, which the wrapper's general path refuses or dispatches
+    /// exactly as before. The error is boxed: a result of two words comes back in registers,
+    /// where `Result<Status, FmiError>` is copied through memory at every call site.
+    #[inline(always)]
+    pub(crate) fn try_call2(
+        &self,
+        function: &'static str,
+        f: impl FnOnce(&RawApi, Component) -> RawStatus,
+    ) -> Option<Result<Status, Box<FmiError>>> {
+        let Api::V2(api) = &self.fmu.inner.api else {
+            return None;
+        };
+        if self.fatal.get() {
+            return None;
+        }
+        let mark = self.env.total();
+        let raw = f(api, self.component());
+        if raw == 0 {
+            return Some(Ok(Status::Ok));
+        }
+        Some(self.status_of_boxed(function, raw, mark))
+    }
+
+    /// [`Self::status_of`] of a status other than `fmi2OK`, its error boxed (out of line).
+    #[cold]
+    #[inline(never)]
+    fn status_of_boxed(
+        &self,
+        function: &'static str,
+        raw: RawStatus,
+        mark: u64,
+    ) -> Result<Status, Box<FmiError>> {
+        self.status_of(function, raw, Status::from_raw(raw), mark)
+            .map_err(Box::new)
+    }
+
     /// Makes one FMI 2.0 call: refuses after a fatal error (and on an FMI 3.0 instance, which
     /// has no such function), converts the status, attaches the log.
     fn call(

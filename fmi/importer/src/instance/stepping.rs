@@ -41,6 +41,54 @@ impl Instance {
         communication_step_size: f64,
         no_set_fmu_state_prior_to_current_point: bool,
     ) -> Result<Status, FmiError> {
+        self.do_step_boxed(
+            current_communication_point,
+            communication_step_size,
+            no_set_fmu_state_prior_to_current_point,
+        )
+        .map_err(|e| *e)
+    }
+
+    /// [`Instance::do_step`] with the error boxed, the FMI 2.0 call inline (the master's hot
+    /// path).
+    #[inline(always)]
+    pub(crate) fn do_step_boxed(
+        &self,
+        current_communication_point: f64,
+        communication_step_size: f64,
+        no_set_fmu_state_prior_to_current_point: bool,
+    ) -> Result<Status, Box<FmiError>> {
+        let r = self.try_call2("fmi2DoStep", |api, c| {
+            // SAFETY: scalar arguments only; `c` is this live instance.
+            unsafe {
+                (api.fmi2DoStep)(
+                    c,
+                    current_communication_point,
+                    communication_step_size,
+                    fmi_bool(no_set_fmu_state_prior_to_current_point),
+                )
+            }
+        });
+        if let Some(r) = r {
+            return r;
+        }
+        self.do_step_general(
+            current_communication_point,
+            communication_step_size,
+            no_set_fmu_state_prior_to_current_point,
+        )
+        .map_err(Box::new)
+    }
+
+    /// [`Instance::do_step`] other than an FMI 2.0 call that may be made (FMI 3.0, a refusal):
+    /// out of line.
+    #[inline(never)]
+    fn do_step_general(
+        &self,
+        current_communication_point: f64,
+        communication_step_size: f64,
+        no_set_fmu_state_prior_to_current_point: bool,
+    ) -> Result<Status, FmiError> {
         if let Some(api) = self.api3() {
             let (mut event, mut terminate, mut early) = (FMI3_FALSE, FMI3_FALSE, FMI3_FALSE);
             let mut last = f64::NAN;

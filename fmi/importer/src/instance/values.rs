@@ -174,6 +174,33 @@ impl Instance {
 
     /// `fmi2GetReal` / `fmi3GetFloat64` into a caller's buffer (`out.len() == vrs.len()`).
     pub fn get_real_into(&self, vrs: &[u32], out: &mut [f64]) -> Result<Status, FmiError> {
+        self.get_real_boxed(vrs, out).map_err(|e| *e)
+    }
+
+    /// [`Instance::get_real_into`] with the error boxed, the FMI 2.0 call inline (the
+    /// master's hot path).
+    #[inline(always)]
+    pub(crate) fn get_real_boxed(
+        &self,
+        vrs: &[u32],
+        out: &mut [f64],
+    ) -> Result<Status, Box<FmiError>> {
+        if vrs.len() == out.len() {
+            let r = self.try_call2("fmi2GetReal", |api, c| {
+                // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
+                unsafe { (api.fmi2GetReal)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+            });
+            if let Some(r) = r {
+                return r;
+            }
+        }
+        self.get_real_general(vrs, out).map_err(Box::new)
+    }
+
+    /// [`Instance::get_real_into`] other than an FMI 2.0 call that may be made (FMI 3.0, a
+    /// refusal): out of line.
+    #[inline(never)]
+    fn get_real_general(&self, vrs: &[u32], out: &mut [f64]) -> Result<Status, FmiError> {
         if let Some(api) = self.api3() {
             self.check_len("fmi3GetFloat64", vrs.len(), out.len())?;
             return self.get3(vrs, out, |vrs, out| {
@@ -200,6 +227,33 @@ impl Instance {
 
     /// `fmi2SetReal` / `fmi3SetFloat64`.
     pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> Result<Status, FmiError> {
+        self.set_real_boxed(vrs, values).map_err(|e| *e)
+    }
+
+    /// [`Instance::set_real`] with the error boxed, the FMI 2.0 call inline (the master's hot
+    /// path).
+    #[inline(always)]
+    pub(crate) fn set_real_boxed(
+        &self,
+        vrs: &[u32],
+        values: &[f64],
+    ) -> Result<Status, Box<FmiError>> {
+        if vrs.len() == values.len() {
+            let r = self.try_call2("fmi2SetReal", |api, c| {
+                // SAFETY: both arrays have `vrs.len()` elements and outlive the call.
+                unsafe { (api.fmi2SetReal)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+            });
+            if let Some(r) = r {
+                return r;
+            }
+        }
+        self.set_real_general(vrs, values).map_err(Box::new)
+    }
+
+    /// [`Instance::set_real`] other than an FMI 2.0 call that may be made (FMI 3.0, a
+    /// refusal): out of line.
+    #[inline(never)]
+    fn set_real_general(&self, vrs: &[u32], values: &[f64]) -> Result<Status, FmiError> {
         if let Some(api) = self.api3() {
             self.check_len("fmi3SetFloat64", vrs.len(), values.len())?;
             return self.set3(

@@ -22,8 +22,8 @@ pub(super) struct ReadCache {
 impl ReadCache {
     /// Reads the outputs into the cache (one `fmi2GetReal`) and marks it fresh.
     #[inline(never)]
-    pub(super) fn read(&mut self, inst: &Instance) -> std::result::Result<(), FmiError> {
-        inst.get_real_into(&self.vrs, &mut self.values)?;
+    pub(super) fn read(&mut self, inst: &Instance) -> std::result::Result<(), Box<FmiError>> {
+        inst.get_real_boxed(&self.vrs, &mut self.values)?;
         self.fresh.set(true);
         Ok(())
     }
@@ -60,7 +60,7 @@ impl System {
     fn read_into_cache(&mut self, node: usize) -> Result<()> {
         self.read_cache[node]
             .read(&self.nodes[node].instance)
-            .map_err(|e| self.fmi(node, "reading connected outputs", e))
+            .map_err(|e| self.fmi(node, "reading connected outputs", *e))
     }
 
     pub(super) fn read_transfer(&mut self, i: usize) -> Result<()> {

@@ -142,6 +142,8 @@ pub struct System {
     read_cache: Vec<ReadCache>,
     inputs_of: Vec<Vec<usize>>,
     batches: Vec<InputBatch>,
+    /// Every batch plain (`InputBatch::plain`), set with the batches by `plan()`.
+    all_plain: bool,
     recorder: Recorder,
 }
 
@@ -181,6 +183,7 @@ impl System {
             read_cache: Vec::new(),
             inputs_of: Vec::new(),
             batches: Vec::new(),
+            all_plain: false,
             recorder: Recorder::default(),
         }
     }

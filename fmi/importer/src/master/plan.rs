@@ -162,6 +162,7 @@ impl System {
             b.boolean = vec![false; b.bool_vrs.len()];
             self.batches.push(b);
         }
+        self.all_plain = self.batches.iter().all(|b| b.plain);
         self.recorder = Recorder::new(&self.recorded, self.recorder.every());
     }
 }

@@ -85,18 +85,15 @@ impl Recorder {
     }
 
     /// Whether the state after `step` steps (0: the initial state) is recorded.
+    #[inline]
     pub(super) fn wants(&self, step: u64) -> bool {
-        step.is_multiple_of(self.every)
+        // Every step, the common case, without the division.
+        self.every == 1 || step.is_multiple_of(self.every)
     }
 
     /// Reads every recorded variable of `nodes` into a row at `time`; on failure (no row
     /// recorded), the instance that failed.
     fn observe(&mut self, nodes: &[Node], time: f64) -> std::result::Result<(), (usize, FmiError)> {
-        if self.groups.is_empty() {
-            // Nothing recorded (a system driven by another observer): only the time.
-            self.trace.push(&[time]);
-            return Ok(());
-        }
         let len = self.trace.len();
         let row = self.trace.push_zeros();
         row[0] = time;
@@ -130,10 +127,22 @@ impl Recorder {
 
 impl System {
     /// Shows the state after `self.steps` steps to the recorder.
+    #[inline]
     pub(super) fn observed(&mut self) -> Result<()> {
         if !self.recorder.wants(self.steps) {
             return Ok(());
         }
+        if self.recorder.groups.is_empty() {
+            // Nothing recorded (a system driven by another observer): only the time.
+            self.recorder.trace.push(&[self.time]);
+            return Ok(());
+        }
+        self.record_row()
+    }
+
+    /// The row of a step [`System::observed`] records (out of line).
+    #[inline(never)]
+    fn record_row(&mut self) -> Result<()> {
         let (nodes, time) = (&self.nodes, self.time);
         self.recorder
             .observe(nodes, time)

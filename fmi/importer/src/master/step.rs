@@ -57,7 +57,7 @@ impl System {
             return self
                 .parts()
                 .fill_plain(node, t)
-                .map_err(|(src, e)| self.fmi(src, "reading connected outputs", e));
+                .map_err(|(src, e)| self.fmi(src, "reading connected outputs", *e));
         }
         for j in 0..self.batches[node].fn_slots.len() {
             let (i, slot) = self.batches[node].fn_slots[j];
@@ -239,11 +239,11 @@ impl System {
         }
         let gauss_seidel = self.algorithm == Algorithm::GaussSeidel;
         let mut stop = None;
-        if gauss_seidel && self.batches.iter().all(|b| b.plain) {
+        if gauss_seidel && self.all_plain {
             stop = self
                 .parts()
                 .step_plain(t, h)
-                .map_err(|(k, what, e)| self.fmi(k, what, e))?;
+                .map_err(|(k, what, e)| self.fmi(k, what, *e))?;
         } else {
             for k in 0..n {
                 if self.batches[k].self_fed {
@@ -331,7 +331,11 @@ impl Parts<'_> {
     /// source changed; the same values in the same order as `System::fill_batch`. An error
     /// names the instance whose outputs could not be read.
     #[inline(always)]
-    fn fill_plain(&mut self, node: usize, t: f64) -> std::result::Result<(), (usize, FmiError)> {
+    fn fill_plain(
+        &mut self,
+        node: usize,
+        t: f64,
+    ) -> std::result::Result<(), (usize, Box<FmiError>)> {
         let InputBatch {
             real,
             fn_slots,
@@ -367,7 +371,7 @@ impl Parts<'_> {
         &mut self,
         t: f64,
         h: f64,
-    ) -> std::result::Result<Option<usize>, (usize, &'static str, FmiError)> {
+    ) -> std::result::Result<Option<usize>, (usize, &'static str, Box<FmiError>)> {
         let mut stop = None;
         for k in 0..self.nodes.len() {
             self.fill_plain(k, t)
@@ -377,10 +381,11 @@ impl Parts<'_> {
             self.read_cache[k].fresh.set(false);
             let b = &self.batches[k];
             if !b.real_vrs.is_empty() {
-                inst.set_real(&b.real_vrs, &b.real)
+                inst.set_real_boxed(&b.real_vrs, &b.real)
                     .map_err(|e| (k, "setting inputs", e))?;
             }
-            inst.do_step(t, h, true).map_err(|e| (k, "fmi2DoStep", e))?;
+            inst.do_step_boxed(t, h, true)
+                .map_err(|e| (k, "fmi2DoStep", e))?;
             if stop.is_none()
                 && inst
                     .last_step_outcome()
