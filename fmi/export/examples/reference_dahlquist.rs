@@ -53,6 +53,8 @@ struct ReferenceDahlquist {
 impl Fmi2Model for ReferenceDahlquist {
     const MODEL_IDENTIFIER: &'static str = "reference_dahlquist";
     const GUID: &'static str = "{5b3e1c9a-7d2f-4e8b-9a61-0c4d2e7f8a10}";
+    // `get_real` answers the Real rows and refuses anything else, changing nothing.
+    const REFUSES_UNKNOWN_REALS: bool = true;
 
     fn instantiate(_: &InstantiateArgs<'_>, _: &Logger) -> Result<Self, String> {
         Ok(ReferenceDahlquist {

@@ -892,6 +892,25 @@ impl<M: Fmi2Model> Instance<M> {
         }
     }
 
+    /// The fast path's [`get_real_known`](Self::get_real_known) for a model that
+    /// [refuses unknown value references itself](Fmi2Model::REFUSES_UNKNOWN_REALS): `true` if
+    /// the model gave every value. A refusal builds no message here: the caller starts the
+    /// call over on the checked path, which checks the value references, asks again and words
+    /// the refusal.
+    #[inline(always)]
+    pub(crate) fn get_real_plain(&mut self, vrs: &[u32], out: &mut [f64]) -> bool {
+        if !M::BATCHED_REALS {
+            for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+                match self.model.get_real(*vr, &self.logger) {
+                    Ok(v) => *slot = v,
+                    Err(_) => return false,
+                }
+            }
+            return true;
+        }
+        self.model.get_reals(vrs, out, &self.logger).is_ok()
+    }
+
     /// The message of a value the model refused: `vrs[k]` named, then (a set) its value, then
     /// the model's reason (out of line: the value path stays small).
     #[cold]

@@ -302,6 +302,20 @@ pub trait Fmi2Model: Clone + Send + Sized + 'static {
     /// own, which costs a cheap getter less than the batch's bookkeeping.
     const BATCHED_REALS: bool = false;
 
+    /// Whether [`get_real`](Self::get_real) (and [`get_reals`](Self::get_reals)) refuses
+    /// every value reference that is not a Real of [`variables`](Self::variables) with `Err`,
+    /// before anything else (no panic, no log, no change), and, as a getter should, does
+    /// nothing for the others but give the value. `true` folds the layer's check of the value
+    /// references into the model's own dispatch on the common `fmi2GetReal` (a model whose
+    /// dispatch is generated from its variable table makes that check anyway): the layer then
+    /// calls the model with value references it has not checked, and any refusal sends the
+    /// call, from the start, down the checked path, which checks them first and words the
+    /// refusal as for any model. One outcome differs from the default's: should the getter
+    /// panic for a value reference listed before an unknown one, the call is Fatal where the
+    /// default's check would have refused it first (Error). `false` (the default): the layer
+    /// checks every value reference before the model sees it, as the trait's contract says.
+    const REFUSES_UNKNOWN_REALS: bool = false;
+
     /// The files in `resources/` that [`expected_guid`](Fmi2Model::expected_guid) computes the
     /// GUID from (named when a GUID does not match). Default: none.
     const GUID_RESOURCES: &'static [&'static str] = &[];

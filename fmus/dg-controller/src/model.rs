@@ -276,6 +276,9 @@ impl Fmi2Model for DgControllerFmu {
     const GUID: &'static str = "";
     const LOG_CATEGORIES: &'static [LogCategory] = &[];
     const GUID_RESOURCES: &'static [&'static str] = &[DEFAULTS_FILE];
+    // `get_real` is the variable table's dispatch (`table_accessors!` below): the Real rows
+    // answered, anything else refused, nothing changed.
+    const REFUSES_UNKNOWN_REALS: bool = true;
 
     fn expected_guid(resource_dir: Option<&Path>) -> Result<Cow<'static, str>, String> {
         let (_, d) = fmu_common::read_defaults::<ControllerDefaults>(resource_dir)?;

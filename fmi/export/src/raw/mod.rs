@@ -277,6 +277,30 @@ fn run_contained<M: Fmi2Model>(
     finish_fast(func, busy, inst, result)
 }
 
+/// [`run_contained`] for a fast path whose body reports only whether the model did all of
+/// it: `Some(fmi2OK)` if it did; `None` if the model refused, the flag given back with the
+/// idle word it had (the body leaves the layer's state as it was), so that the caller starts
+/// the call over on the checked path; a panic as in [`run_contained`].
+#[inline(always)]
+fn try_contained<M: Fmi2Model>(
+    func: impl Call,
+    busy: BusyGuard<'_>,
+    inst: &mut Instance<M>,
+    body: impl FnOnce(&mut Instance<M>) -> bool,
+) -> Option<fmi2Status> {
+    match std_panic::catch_unwind(AssertUnwindSafe(|| body(inst))) {
+        Ok(true) => {
+            drop(busy);
+            Some(fmi2OK)
+        }
+        Ok(false) => {
+            drop(busy);
+            None
+        }
+        Err(payload) => Some(finish_fast(func, busy, inst, Err(payload))),
+    }
+}
+
 /// [`finish`] for a fast path, which then sets the idle word for the state the call left.
 #[cold]
 #[inline(never)]

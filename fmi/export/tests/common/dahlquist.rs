@@ -85,9 +85,18 @@ static VARIABLES: [VariableInfo; 14] = [
     ),
 ];
 
-/// The model's state.
+/// The test model: the layer checks its value references (the trait's default).
+pub type Dahlquist = DahlquistOf<false>;
+
+/// The same model declaring `REFUSES_UNKNOWN_REALS` (its `get_real` refuses an unknown value
+/// reference before anything else, the injected panic included), for the fast `fmi2GetReal`
+/// that leaves the check to the model.
+#[allow(dead_code)]
+pub type RefusingDahlquist = DahlquistOf<true>;
+
+/// The model's state (`REFUSES`: [`Fmi2Model::REFUSES_UNKNOWN_REALS`]).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Dahlquist {
+pub struct DahlquistOf<const REFUSES: bool> {
     x: f64,
     k: f64,
     x0: f64,
@@ -100,7 +109,7 @@ pub struct Dahlquist {
     resource_dir: String,
 }
 
-impl Drop for Dahlquist {
+impl<const REFUSES: bool> Drop for DahlquistOf<REFUSES> {
     fn drop(&mut self) {
         if self.fault == FAULT_PANIC_DROP && !std::thread::panicking() {
             panic!("injected panic in Drop of {}", self.label);
@@ -116,9 +125,10 @@ fn finite(name: &str, v: f64) -> Result<f64, String> {
     }
 }
 
-impl Fmi2Model for Dahlquist {
+impl<const REFUSES: bool> Fmi2Model for DahlquistOf<REFUSES> {
     const MODEL_IDENTIFIER: &'static str = "dahlquist";
     const GUID: &'static str = GUID;
+    const REFUSES_UNKNOWN_REALS: bool = REFUSES;
     const LOG_CATEGORIES: &'static [LogCategory] = &[LogCategory {
         name: "logDahlquist",
         description: "Per-step trace of the toy model",
@@ -140,7 +150,7 @@ impl Fmi2Model for Dahlquist {
             "Dahlquist instance {} created",
             args.instance_name
         ));
-        Ok(Dahlquist {
+        Ok(DahlquistOf {
             x: 0.0,
             k: 1.0,
             x0: 1.0,
@@ -170,10 +180,7 @@ impl Fmi2Model for Dahlquist {
     }
 
     fn get_real(&mut self, vr: u32, _log: &Logger) -> Result<f64, String> {
-        if self.fault == FAULT_PANIC_GET {
-            panic!("injected panic in get_real({vr})");
-        }
-        Ok(match vr {
+        let v = match vr {
             VR_X => self.x,
             VR_K => self.k,
             VR_X0 => self.x0,
@@ -183,7 +190,11 @@ impl Fmi2Model for Dahlquist {
             VR_C => 42.0,
             VR_DER_X => -self.k * self.x + self.u,
             _ => return Err("no such variable".into()),
-        })
+        };
+        if self.fault == FAULT_PANIC_GET {
+            panic!("injected panic in get_real({vr})");
+        }
+        Ok(v)
     }
 
     fn set_real(&mut self, vr: u32, value: f64, _log: &Logger) -> Result<(), String> {
@@ -337,7 +348,7 @@ impl Fmi2Model for Dahlquist {
     }
 }
 
-impl Dahlquist {
+impl<const REFUSES: bool> DahlquistOf<REFUSES> {
     fn advance(&mut self, h: f64) {
         if self.enabled {
             if self.k == 0.0 {
