@@ -248,6 +248,14 @@ impl CascadedNetworkFmu {
 
     /// Model Exchange: a state's or derivative's value, or `None` for a table variable (whose
     /// outputs are brought up to date first).
+    /// Whether `vr` is a state or derivative of the running Model Exchange ODE.
+    fn is_me_real(&self, vr: u32) -> bool {
+        let n = self.me_states as u32;
+        self.me.is_some()
+            && ((me::STATE_VR..me::STATE_VR + n).contains(&vr)
+                || (me::DERIVATIVE_VR..me::DERIVATIVE_VR + n).contains(&vr))
+    }
+
     fn me_value(&mut self, vr: u32) -> Result<Option<f64>, String> {
         let n = self.me_states as u32;
         if (me::STATE_VR..me::STATE_VR + n).contains(&vr) {
@@ -286,6 +294,9 @@ impl Fmi2Model for CascadedNetworkFmu {
     const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = true;
     /// `get_real` checks the mode for every value: `get_reals` and `set_reals` do it once.
     const BATCHED_REALS: bool = true;
+    // `get_real` refuses an unknown value reference first; `get_reals` reads the table alone
+    // or goes value by value through `get_real`.
+    const REFUSES_UNKNOWN_REALS: bool = true;
 
     fn expected_guid(resource_dir: Option<&Path>) -> Result<Cow<'static, str>, String> {
         Self::expected_guid_for(Kind::CoSimulation, resource_dir)
@@ -388,6 +399,11 @@ impl Fmi2Model for CascadedNetworkFmu {
     // The outputs are InitialUnknowns (FMI 2.0 §2.2.8): in Initialization Mode a read solves
     // them for the values set so far. The Real and Integer setters mark them stale.
     fn get_real(&mut self, vr: u32, _log: &Logger) -> Result<f64, String> {
+        // An unknown value reference refused before anything is solved
+        // (`REFUSES_UNKNOWN_REALS`).
+        if !self.is_me_real(vr) && self.table_get_real(vr).is_none() {
+            return Err(no_real(vr));
+        }
         if self.me.is_some() {
             if let Some(v) = self.me_value(vr)? {
                 return Ok(v);
