@@ -246,8 +246,6 @@ impl CascadedNetworkFmu {
         Ok(&me.dx)
     }
 
-    /// Model Exchange: a state's or derivative's value, or `None` for a table variable (whose
-    /// outputs are brought up to date first).
     /// Whether `vr` is a state or derivative of the running Model Exchange ODE.
     fn is_me_real(&self, vr: u32) -> bool {
         let n = self.me_states as u32;
@@ -256,6 +254,8 @@ impl CascadedNetworkFmu {
                 || (me::DERIVATIVE_VR..me::DERIVATIVE_VR + n).contains(&vr))
     }
 
+    /// Model Exchange: a state's or derivative's value, or `None` for a table variable (whose
+    /// outputs are brought up to date first).
     fn me_value(&mut self, vr: u32) -> Result<Option<f64>, String> {
         let n = self.me_states as u32;
         if (me::STATE_VR..me::STATE_VR + n).contains(&vr) {

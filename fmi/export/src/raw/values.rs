@@ -115,10 +115,10 @@ pub unsafe fn get_real<M: Fmi2Model>(
             // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
             // caller's contract, `nvr` readable elements.
             let vrs = unsafe { std::slice::from_raw_parts(vr, nvr) };
+            // SAFETY: as `vrs`, writable by the caller's contract, and disjoint from `vr`
+            // (`plain_arrays`).
+            let out = unsafe { std::slice::from_raw_parts_mut(value, nvr) };
             if M::REFUSES_UNKNOWN_REALS {
-                // SAFETY: as `vrs`, writable by the caller's contract, and disjoint from `vr`
-                // (`plain_arrays`).
-                let out = unsafe { std::slice::from_raw_parts_mut(value, nvr) };
                 // The model's dispatch is the check; a refusal starts over, checked.
                 if let Some(status) = try_contained(Func::GetReal, busy, inst, |inst| {
                     inst.get_real_plain(vrs, out)
@@ -126,8 +126,6 @@ pub unsafe fn get_real<M: Fmi2Model>(
                     return status;
                 }
             } else if inst.all_known(BaseType::Real, vrs) {
-                // SAFETY: as above.
-                let out = unsafe { std::slice::from_raw_parts_mut(value, nvr) };
                 return run_contained(Func::GetReal, busy, inst, |inst| {
                     inst.get_real_known(vrs, out)
                 });
