@@ -54,8 +54,10 @@ pub(crate) fn step_end(now: f64, stop: Option<f64>, t: f64, h: f64) -> Option<f6
     // `t` finite is implied: the FMU's time `now` is always finite (startTime, a restored
     // state's time and every step's end are checked), so `|t − now|` is +∞ or NaN for a
     // non-finite `t`, and neither is `≤` the (finite) tolerance.
+    // `t == now` first: the common case (a master that adds the step it took) in one
+    // comparison, and the same answer, since the tolerance is never negative.
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must fail: `!(x <= tol)`, not `x > tol`
-    if !((t - now).abs() <= finite_time_tolerance(now, h)) {
+    if t != now && !((t - now).abs() <= finite_time_tolerance(now, h)) {
         return None;
     }
     let end = t + h;
@@ -323,6 +325,9 @@ pub(crate) struct Instance<M: Fmi2Model> {
     /// FMI 3.0: the value-reference lists the fast paths were asked recently, expanded and
     /// checked ([`Instance::fmi3_list`]).
     pub(crate) fmi3_lists: Vec<Fmi3List>,
+    /// The arrays of the last fast `fmi2GetReal` and `fmi2SetReal` (`raw::PlainSeen`).
+    pub(crate) plain_get: crate::raw::PlainSeen,
+    pub(crate) plain_set: crate::raw::PlainSeen,
     /// `state::gate_base(api, kind)`, fixed at instantiation: a call's gate bit is this plus
     /// the state.
     gate_base: u8,
@@ -418,6 +423,8 @@ impl<M: Fmi2Model> Instance<M> {
             index,
             strings: Vec::new(),
             fmi3_lists: Vec::new(),
+            plain_get: crate::raw::PlainSeen::none::<u32, f64>(),
+            plain_set: crate::raw::PlainSeen::none::<u32, f64>(),
         })
     }
 

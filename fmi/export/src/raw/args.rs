@@ -145,6 +145,57 @@ pub(super) fn plain_arrays<A, B>(a: *const A, b: *const B, n: usize, disjoint_to
     d.wrapping_sub(n * sa) <= (n * (sa + sb)).wrapping_neg()
 }
 
+/// The two arrays and the length of the last `fmi2GetReal` (or `fmi2SetReal`) whose arrays
+/// [`plain_arrays`] accepted on an instance's fast path: a master calls with the same buffers
+/// at every step, and then the test is three comparisons instead of about twenty
+/// instructions. Sound because what [`plain_arrays`] says is a function of the two addresses
+/// and the length alone, never of the memory behind them. Until an accepted call, it holds
+/// the dangling (non-NULL, aligned) addresses with length 0, which are themselves plain: the
+/// empty slices there are valid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct PlainSeen {
+    a: usize,
+    b: usize,
+    n: usize,
+}
+
+impl PlainSeen {
+    /// Nothing seen yet, for arrays of `A` and `B`.
+    pub(crate) fn none<A, B>() -> PlainSeen {
+        PlainSeen {
+            a: std::ptr::NonNull::<A>::dangling().as_ptr() as usize,
+            b: std::ptr::NonNull::<B>::dangling().as_ptr() as usize,
+            n: 0,
+        }
+    }
+
+    /// [`plain_arrays`]`(a, b, n, disjoint_too)`, answered from the last accepted call when
+    /// the addresses and the length are its own; an accepted call is remembered. The caller
+    /// must use one `PlainSeen` for one pair of types and one `disjoint_too`.
+    #[inline(always)]
+    pub(super) fn admits<A, B>(
+        &mut self,
+        a: *const A,
+        b: *const B,
+        n: usize,
+        disjoint_too: bool,
+    ) -> bool {
+        let now = PlainSeen {
+            a: a as usize,
+            b: b as usize,
+            n,
+        };
+        if now == *self {
+            return true;
+        }
+        let ok = plain_arrays(a, b, n, disjoint_too);
+        if ok {
+            *self = now;
+        }
+        ok
+    }
+}
+
 /// [`plain_arrays`] for FMI 3.0's arrays of different lengths (`valueReferences[]` of `na`
 /// and `values[]` of `nb` elements): at least one element each, both non-NULL and aligned, the
 /// lengths [`input`]/[`output`] accept, and (if `disjoint_too`) not overlapping; the overlap
@@ -326,6 +377,57 @@ mod tests {
         assert!(!plain_arrays2(a, 1, (base + 4) as *const f64, 1, false));
         assert!(!plain_arrays2(a, 1, buf.as_ptr(), usize::MAX / 8, false));
         assert!(!plain_arrays2(a, usize::MAX / 4, buf.as_ptr(), 1, false));
+    }
+
+    /// [`PlainSeen::admits`] answers as [`plain_arrays`] whatever calls came before, and
+    /// remembers only what it accepted; nothing seen yet, it admits only its own dangling
+    /// arrays of length 0 (valid empty slices) beside what [`plain_arrays`] accepts.
+    #[test]
+    fn plain_seen_answers_as_plain_arrays() {
+        let buf = [0u64; 16];
+        let base = buf.as_ptr() as usize;
+        let mut calls: Vec<(usize, usize, usize)> = Vec::new();
+        for n in [0usize, 1, 2, 3, usize::MAX / 8] {
+            for off_a in [0usize, 1, 4, 8, 16] {
+                for off_b in [0usize, 4, 8, 24, 40] {
+                    calls.push((base + off_a, base + off_b, n));
+                }
+            }
+        }
+        calls.extend([(0, base, 1), (base, 0, 1), (0, 0, 0), (4, 8, 0), (4, 8, 1)]);
+        for disjoint_too in [true, false] {
+            let mut seen = PlainSeen::none::<u32, f64>();
+            let mut accepted = None;
+            // Every call after every other: each answer depends on the one before.
+            for &first in &calls {
+                for &(a, b, n) in [first].iter().chain(&calls) {
+                    let (pa, pb) = (a as *const u32, b as *const f64);
+                    let expected = plain_arrays(pa, pb, n, disjoint_too)
+                        || (accepted.is_none() && (a, b, n) == (4, 8, 0));
+                    assert_eq!(
+                        seen.admits(pa, pb, n, disjoint_too),
+                        expected,
+                        "a {a:#x} b {b:#x} n {n} disjoint_too {disjoint_too}"
+                    );
+                    if plain_arrays(pa, pb, n, disjoint_too) {
+                        accepted = Some((a, b, n));
+                    }
+                    let remembered = accepted.unwrap_or((4, 8, 0));
+                    assert_eq!(
+                        seen,
+                        PlainSeen {
+                            a: remembered.0,
+                            b: remembered.1,
+                            n: remembered.2
+                        }
+                    );
+                }
+            }
+        }
+        assert_eq!(
+            PlainSeen::none::<u32, f64>(),
+            PlainSeen { a: 4, b: 8, n: 0 }
+        );
     }
 
     /// Each refusal is worded as before the checks stopped building messages.

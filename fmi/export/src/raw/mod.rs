@@ -46,6 +46,7 @@ pub use me::*;
 pub use stepping::*;
 pub use values::*;
 
+pub(crate) use args::PlainSeen;
 use args::*;
 use slot::*;
 

@@ -129,13 +129,14 @@ pub unsafe fn do_step<M: Fmi2Model>(
     }
 }
 
-/// `fmi2DoStep` with every check and its message ([`with_instance`]).
+/// `fmi2DoStep` with every check and its message ([`with_instance`]); `extern "C"` as
+/// `values::get_real_checked`, for the fast path's jump to it.
 ///
 /// # Safety
 /// `c` a component of this FMU.
 #[cold]
 #[inline(never)]
-unsafe fn do_step_checked<M: Fmi2Model>(
+unsafe extern "C" fn do_step_checked<M: Fmi2Model>(
     c: fmi2Component,
     t: fmi2Real,
     h: fmi2Real,

@@ -11,12 +11,15 @@ use super::*;
 
 macro_rules! getter {
     ($(#[$doc:meta])* $fn:ident, $func:ident, $ty:ty, $method:ident) => {
+        getter!($(#[$doc])* $fn, $func, $ty, $method, "Rust");
+    };
+    ($(#[$doc:meta])* $fn:ident, $func:ident, $ty:ty, $method:ident, $abi:literal) => {
         $(#[$doc])*
         ///
         /// # Safety
         /// `c` a component of this FMU; `vr` and `value` arrays of `nvr` elements (or NULL when
         /// `nvr == 0`).
-        pub unsafe fn $fn<M: Fmi2Model>(
+        pub unsafe extern $abi fn $fn<M: Fmi2Model>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             nvr: usize,
@@ -39,10 +42,11 @@ macro_rules! getter {
 
 getter!(
     /// `fmi2GetReal` with every check and its message ([`get_real`] tries the common case
-    /// first).
+    /// first). `extern "C"`, so that it cannot unwind (its panics are contained inside): the
+    /// fast path then calls it as its last act, by a jump, without a frame of its own.
     #[cold]
     #[inline(never)]
-    get_real_checked, GetReal, fmi2Real, get_real
+    get_real_checked, GetReal, fmi2Real, get_real, "C"
 );
 getter!(
     /// `fmi2GetInteger`.
@@ -60,6 +64,9 @@ getter!(
 
 macro_rules! setter {
     ($(#[$doc:meta])* $fn:ident, $func:ident, $ty:ty, $method:ident) => {
+        setter!($(#[$doc])* $fn, $func, $ty, $method, "Rust");
+    };
+    ($(#[$doc:meta])* $fn:ident, $func:ident, $ty:ty, $method:ident, $abi:literal) => {
         $(#[$doc])*
         ///
         /// All value references are checked (known, settable in the current state) before any
@@ -68,7 +75,7 @@ macro_rules! setter {
         /// # Safety
         /// `c` a component of this FMU; `vr` and `value` arrays of `nvr` elements (or NULL when
         /// `nvr == 0`).
-        pub unsafe fn $fn<M: Fmi2Model>(
+        pub unsafe extern $abi fn $fn<M: Fmi2Model>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             nvr: usize,
@@ -89,16 +96,17 @@ macro_rules! setter {
 
 setter!(
     /// `fmi2SetReal` with every check and its message ([`set_real`] tries the common case
-    /// first).
+    /// first; `extern "C"` as [`get_real_checked`]).
     #[cold]
     #[inline(never)]
-    set_real_checked, SetReal, fmi2Real, set_real
+    set_real_checked, SetReal, fmi2Real, set_real, "C"
 );
 
 /// `fmi2GetReal`: the common case (a live instance of this model, not busy, in a state that
 /// admits the call, not tracing calls, plain arrays, every value reference known) inline;
 /// anything else, before anything was touched, through [`get_real_checked`], which repeats
-/// the checks and says what failed.
+/// the checks and says what failed. The arrays are tested after the flag is taken, so that
+/// the instance's memory of the last plain ones (`PlainSeen`) answers for the same buffers.
 ///
 /// # Safety
 /// `c` a component of this FMU; `vr` and `value` arrays of `nvr` elements (or NULL when
@@ -109,9 +117,9 @@ pub unsafe fn get_real<M: Fmi2Model>(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    if plain_arrays(vr, value, nvr, true) {
-        // SAFETY: forwarded contract.
-        if let Some((busy, inst)) = unsafe { enter_fast::<M>(c, Func::GetReal) } {
+    // SAFETY: forwarded contract.
+    if let Some((busy, inst)) = unsafe { enter_fast::<M>(c, Func::GetReal) } {
+        if inst.plain_get.admits(vr, value, nvr, true) {
             // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
             // caller's contract, `nvr` readable elements.
             let vrs = unsafe { std::slice::from_raw_parts(vr, nvr) };
@@ -148,9 +156,9 @@ pub unsafe fn set_real<M: Fmi2Model>(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    if plain_arrays(vr, value, nvr, false) {
-        // SAFETY: forwarded contract.
-        if let Some((busy, inst)) = unsafe { enter_fast::<M>(c, Func::SetReal) } {
+    // SAFETY: forwarded contract.
+    if let Some((busy, inst)) = unsafe { enter_fast::<M>(c, Func::SetReal) } {
+        if inst.plain_set.admits(vr, value, nvr, false) {
             // SAFETY: non-NULL, aligned, of a possible length (`plain_arrays`) and, by the
             // caller's contract, `nvr` readable elements each.
             let (vrs, values) = unsafe {

@@ -16,6 +16,12 @@ enum Op {
     Get(Vec<u32>),
     /// `fmi2SetReal` of these pairs.
     Set(Vec<(u32, f64)>),
+    /// `fmi2GetReal` of these value references from the instance's kept arrays: the same
+    /// addresses at every such call, other contents and lengths (the layer remembers the
+    /// arrays it accepted last, `PlainSeen`).
+    GetKept(Vec<u32>),
+    /// `fmi2SetReal` of these pairs from the kept arrays.
+    SetKept(Vec<(u32, f64)>),
     /// `fmi2GetReal` / `fmi2SetReal` with bad arrays (`kind` picks which).
     BadArrays(u8),
     /// `fmi2SetInteger(fault, f)`: the test model's injected faults.
@@ -27,6 +33,19 @@ enum Op {
 }
 
 const H: f64 = 1.0 / 12800.0;
+
+/// The length of an instance's kept arrays ([`Op::GetKept`]).
+const KEPT: usize = 5;
+
+/// The arrays of one instance's [`Op::GetKept`] and [`Op::SetKept`], at fixed addresses
+/// (and some of [`Op::BadArrays`]': `vrs` 8-aligned, so that a `value[]` inside it can be
+/// aligned).
+#[derive(Default)]
+#[repr(C, align(8))]
+struct Kept {
+    vrs: [u32; KEPT],
+    values: [f64; KEPT],
+}
 
 fn any_f64() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -55,7 +74,9 @@ fn any_op() -> impl Strategy<Value = Op> {
             .prop_map(|(dt, h)| Op::Step { dt, h }),
         4 => prop::collection::vec(any_vr(), 0..5).prop_map(Op::Get),
         4 => prop::collection::vec((any_vr(), any_f64()), 0..4).prop_map(Op::Set),
-        1 => (0u8..6).prop_map(Op::BadArrays),
+        3 => prop::collection::vec(any_vr(), 0..KEPT).prop_map(Op::GetKept),
+        3 => prop::collection::vec((any_vr(), any_f64()), 0..KEPT).prop_map(Op::SetKept),
+        2 => (0u8..9).prop_map(Op::BadArrays),
         1 => prop_oneof![Just(0), Just(2), Just(3), Just(4), Just(5), Just(7), Just(8), Just(1)]
             .prop_map(Op::Fault),
         1 => Just(Op::Terminate),
@@ -83,7 +104,7 @@ fn time_of(f: &Fmu) -> f64 {
     }
 }
 
-fn apply(f: &Fmu, op: &Op, now: f64) -> Seen {
+fn apply(f: &Fmu, op: &Op, now: f64, kept: &mut Kept) -> Seen {
     let mut values = Vec::new();
     let status = match op {
         Op::Step { dt, h } => f.step(now + dt, *h),
@@ -98,7 +119,28 @@ fn apply(f: &Fmu, op: &Op, now: f64) -> Seen {
             let (vrs, vals): (Vec<u32>, Vec<f64>) = pairs.iter().copied().unzip();
             f.set_reals(&vrs, &vals)
         }
-        Op::BadArrays(kind) => bad_arrays(f, *kind),
+        Op::GetKept(vrs) => {
+            let n = vrs.len();
+            kept.vrs[..n].copy_from_slice(vrs);
+            kept.values = [f64::NAN; KEPT];
+            // SAFETY: the kept arrays hold `n` elements each and do not overlap.
+            let s = unsafe {
+                (f.api.get_real)(f.c, kept.vrs.as_ptr(), n, kept.values.as_mut_ptr())
+            };
+            if s <= fmi2Warning {
+                values = kept.values[..n].iter().map(|x| x.to_bits()).collect();
+            }
+            s
+        }
+        Op::SetKept(pairs) => {
+            let n = pairs.len();
+            for (k, &(vr, v)) in pairs.iter().enumerate() {
+                (kept.vrs[k], kept.values[k]) = (vr, v);
+            }
+            // SAFETY: as for `GetKept`.
+            unsafe { (f.api.set_real)(f.c, kept.vrs.as_ptr(), n, kept.values.as_ptr()) }
+        }
+        Op::BadArrays(kind) => bad_arrays(f, *kind, kept),
         Op::Fault(code) => f.set_integer(VR_FAULT, *code),
         Op::Terminate => f.terminate(),
         Op::Reset => f.reset(),
@@ -128,14 +170,18 @@ fn apply(f: &Fmu, op: &Op, now: f64) -> Seen {
 }
 
 /// A getter or setter with arrays the layer must refuse (or, `nvr = 0`, accept) before it
-/// touches them.
-fn bad_arrays(f: &Fmu, kind: u8) -> fmi2Status {
+/// touches them; kinds 6 to 8 in the instance's kept arrays, whose addresses recur: a plain
+/// pair (`value[]` in `vr[]`'s upper half, one element), the same addresses with a length at
+/// which they overlap, and the same `vr[]` with a NULL `value[]`.
+fn bad_arrays(f: &Fmu, kind: u8, kept: &mut Kept) -> fmi2Status {
     let mut buf = [0u64; 4];
     let vr = [VR_X, VR_U];
     let base = buf.as_mut_ptr() as *mut u8;
+    let kept_vrs = kept.vrs.as_mut_ptr();
     // SAFETY: every pointer below is either valid for the length passed or one the layer
     // refuses before any access (NULL with a length, misaligned, overlapping): that is what
-    // is tested. `buf` outlives the calls.
+    // is tested. `buf` and `kept` outlive the calls; `kept.vrs` is 8-aligned and holds 20
+    // bytes, so one f64 at its byte 8 is inside it.
     unsafe {
         match kind {
             0 => (f.api.get_real)(f.c, ptr::null(), 2, buf.as_mut_ptr() as *mut f64),
@@ -154,6 +200,12 @@ fn bad_arrays(f: &Fmu, kind: u8) -> fmi2Status {
                 1,
                 buf.as_ptr() as *const f64,
             ),
+            6 => {
+                *kept_vrs = VR_X;
+                (f.api.get_real)(f.c, kept_vrs, 1, kept_vrs.add(2) as *mut f64)
+            }
+            7 => (f.api.get_real)(f.c, kept_vrs, 3, kept_vrs.add(2) as *mut f64),
+            8 => (f.api.get_real)(f.c, kept_vrs, 2, ptr::null_mut()),
             _ => (f.api.get_real)(f.c, ptr::null(), 0, ptr::null_mut()),
         }
     }
@@ -170,6 +222,7 @@ proptest! {
         let api = api();
         let fast = Fmu::new(&api);
         let checked = Fmu::new(&api);
+        let (mut kept_fast, mut kept_checked) = (Box::<Kept>::default(), Box::<Kept>::default());
         // `logCalls` on: every call takes the checked path.
         prop_assert_eq!(checked.debug_logging(true, &["logCalls"]), fmi2OK);
         for f in [&fast, &checked] {
@@ -185,8 +238,8 @@ proptest! {
             prop_assert_eq!(ta.to_bits(), tb.to_bits(), "time before call {}", k);
             fast.log.take();
             checked.log.take();
-            let a = apply(&fast, op, ta);
-            let b = apply(&checked, op, ta);
+            let a = apply(&fast, op, ta, &mut kept_fast);
+            let b = apply(&checked, op, ta, &mut kept_checked);
             if panicked_before_the_refusal(op, &a, &b) {
                 // The one documented difference of `REFUSES_UNKNOWN_REALS`; both instances
                 // are unusable from here (Fatal, Error).
@@ -215,7 +268,7 @@ fn panicked_before_the_refusal(op: &Op, fast: &Seen, checked: &Seen) -> bool {
             .any(|(_, _, m)| m.as_deref().is_some_and(|m| m.contains(what)))
     };
     <Model as fmi_export::Fmi2Model>::REFUSES_UNKNOWN_REALS
-        && matches!(op, Op::Get(_))
+        && matches!(op, Op::Get(_) | Op::GetKept(_))
         && fast.status == fmi2Fatal
         && said(fast, "injected panic in get_real")
         && checked.status == fmi2Error
