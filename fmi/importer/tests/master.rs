@@ -444,3 +444,75 @@ fn a_call_failing_in_a_plain_step_names_the_instance_the_call_and_the_reason() {
         assert!(msg.contains(part), "{part:?} not in {msg}");
     }
 }
+
+/// The flat Gauss–Seidel step of an all-Real plan (`master::flat`) against the general loop,
+/// which an Integer connection that changes no Real (a.steps → b.offset: `offset` moves only
+/// `steps`) forces on the same system: for 400 wirings of 2 to 5 instances (each `u` from an
+/// input function or from `x` or `y` of any instance, itself included, in any order), the
+/// same Real trace bit for bit over five steps. The flat step works out once which outputs
+/// it must read again; the general loop tests at each read.
+#[test]
+fn the_flat_step_of_real_connections_is_the_general_loop() {
+    let t = dahlquist_fmu();
+    let fmu = Fmu::open(&t.path).unwrap();
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = |m: u64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed % m
+    };
+    let names = ["a", "b", "c", "d", "e"];
+    for case in 0..400 {
+        let n = 2 + next(4) as usize;
+        // Per instance: its k, its x0 and where its u comes from (0: a function; else
+        // instance (s - 1) / 2's x or y).
+        let wiring: Vec<(f64, f64, u64)> = (0..n)
+            .map(|_| {
+                (
+                    0.5 + next(8) as f64 * 0.25,
+                    next(9) as f64 - 4.0,
+                    next(2 * n as u64 + 1),
+                )
+            })
+            .collect();
+        let run = |general: bool| {
+            let mut sys = System::new();
+            for name in &names[..n] {
+                sys.add(name, fmu.instantiate(name, false, false).unwrap())
+                    .unwrap();
+            }
+            for (i, &(k, x0, src)) in wiring.iter().enumerate() {
+                sys.set_start(&format!("{}.k", names[i]), k).unwrap();
+                sys.set_start(&format!("{}.x0", names[i]), x0).unwrap();
+                let u = format!("{}.u", names[i]);
+                if src == 0 {
+                    let phase = i as f64;
+                    sys.set_input_fn(&u, move |t| (10.0 * t + phase).sin())
+                        .unwrap();
+                } else {
+                    let j = (src as usize - 1) / 2;
+                    let out = if src % 2 == 1 { "x" } else { "y" };
+                    sys.connect(&format!("{}.{out}", names[j]), &u).unwrap();
+                }
+                sys.record(&format!("{}.x", names[i])).unwrap();
+                sys.record(&u).unwrap();
+            }
+            if general {
+                sys.connect("a.steps", "b.offset").unwrap();
+            }
+            sys.simulate(0.0, 5.0 * H, H).unwrap();
+            names[..n]
+                .iter()
+                .flat_map(|name| [format!("{name}.x"), format!("{name}.u")])
+                .map(|c| {
+                    column(&sys, &c)
+                        .into_iter()
+                        .map(f64::to_bits)
+                        .collect::<Vec<_>>()
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(run(false), run(true), "case {case}: {wiring:?}");
+    }
+}

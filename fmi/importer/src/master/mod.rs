@@ -82,6 +82,7 @@
 
 mod cache;
 mod error;
+mod flat;
 mod plan;
 mod record;
 mod step;
@@ -144,6 +145,8 @@ pub struct System {
     batches: Vec<InputBatch>,
     /// Every batch plain (`InputBatch::plain`), set with the batches by `plan()`.
     all_plain: bool,
+    /// The Gauss–Seidel step of an all-plain plan, flattened (empty otherwise).
+    flat: flat::FlatStep,
     recorder: Recorder,
 }
 
@@ -184,6 +187,7 @@ impl System {
             inputs_of: Vec::new(),
             batches: Vec::new(),
             all_plain: false,
+            flat: flat::FlatStep::default(),
             recorder: Recorder::default(),
         }
     }

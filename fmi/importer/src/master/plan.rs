@@ -3,6 +3,7 @@
 //! instance's input batch, and the recorder's groups.
 
 use super::cache::ReadCache;
+use super::flat::FlatStep;
 use super::record::Recorder;
 use super::value::Kind;
 use super::wiring::InputFnBox;
@@ -54,7 +55,8 @@ pub(super) struct InputBatch {
     /// turn (its feedthrough must see the inputs set before), as without batching.
     pub(super) self_fed: bool,
     /// Every input function Real into a Real slot and every transfer Real from another
-    /// instance: under Gauss–Seidel the batch fills by `Parts::fill_plain`.
+    /// instance: under Gauss–Seidel the batch fills by `Parts::fill_plain`, and a system of
+    /// plain batches steps by its flat step (`master::flat`).
     pub(super) plain: bool,
 }
 
@@ -163,6 +165,11 @@ impl System {
             self.batches.push(b);
         }
         self.all_plain = self.batches.iter().all(|b| b.plain);
+        self.flat = if self.all_plain {
+            FlatStep::build(&self.batches, &self.transfers, &self.read_cache)
+        } else {
+            FlatStep::default()
+        };
         self.recorder = Recorder::new(&self.recorded, self.recorder.every());
     }
 }

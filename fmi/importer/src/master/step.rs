@@ -231,20 +231,22 @@ impl System {
     pub(super) fn step_inner(&mut self, h: f64) -> Result<()> {
         let t = self.time;
         let n = self.nodes.len();
-        self.forget_reads();
-        if self.algorithm == Algorithm::Jacobi {
-            for i in 0..self.transfers.len() {
-                self.read_transfer(i)?;
-            }
-        }
         let gauss_seidel = self.algorithm == Algorithm::GaussSeidel;
         let mut stop = None;
         if gauss_seidel && self.all_plain {
+            // The flat step does not use the read caches: it worked out their freshness
+            // once (`flat`), from a step's start, where every cache is stale.
             stop = self
-                .parts()
-                .step_plain(t, h)
+                .flat
+                .step(&self.nodes, &mut self.inputs, t, h)
                 .map_err(|(k, what, e)| self.fmi(k, what, *e))?;
         } else {
+            self.forget_reads();
+            if self.algorithm == Algorithm::Jacobi {
+                for i in 0..self.transfers.len() {
+                    self.read_transfer(i)?;
+                }
+            }
             for k in 0..n {
                 if self.batches[k].self_fed {
                     self.apply_inputs(k, t)?;
@@ -361,39 +363,5 @@ impl Parts<'_> {
             }
         }
         Ok(())
-    }
-
-    /// One Gauss–Seidel step `t → t + h` of a system whose batches are all plain: per instance
-    /// in order, its batch filled and set with one `fmi2SetReal`, then its `fmi2DoStep` (the
-    /// general loop of `System::step_inner` does the same, call for call). The first instance
-    /// that asked to terminate, if any; an error names the instance and the call.
-    fn step_plain(
-        &mut self,
-        t: f64,
-        h: f64,
-    ) -> std::result::Result<Option<usize>, (usize, &'static str, Box<FmiError>)> {
-        let mut stop = None;
-        for k in 0..self.nodes.len() {
-            self.fill_plain(k, t)
-                .map_err(|(src, e)| (src, "reading connected outputs", e))?;
-            let inst = &self.nodes[k].instance;
-            // The instance's outputs may change from here: its cached reads are stale.
-            self.read_cache[k].fresh.set(false);
-            let b = &self.batches[k];
-            if !b.real_vrs.is_empty() {
-                inst.set_real_boxed(&b.real_vrs, &b.real)
-                    .map_err(|e| (k, "setting inputs", e))?;
-            }
-            inst.do_step_boxed(t, h, true)
-                .map_err(|e| (k, "fmi2DoStep", e))?;
-            if stop.is_none()
-                && inst
-                    .last_step_outcome()
-                    .is_some_and(|o| o.terminate_simulation)
-            {
-                stop = Some(k);
-            }
-        }
-        Ok(stop)
     }
 }
