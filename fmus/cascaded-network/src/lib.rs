@@ -362,4 +362,60 @@ mod tests {
         }
         assert!(p[1] > p[0], "{p:?}");
     }
+
+    /// The table's two accessors for the fast paths answer as the general ones: the setter
+    /// without its message (`table_try_set_real`) takes a value exactly when `table_set_real`
+    /// does and changes nothing otherwise, and the outputs' getter (`table_get_real_output`)
+    /// gives each output's value and nothing for anything else. Over every value reference of
+    /// the table (and some that are not), with values inside and outside each range.
+    #[test]
+    fn the_fast_accessors_of_the_table_agree_with_the_general_ones() {
+        let (m, dir) = model("fast-accessors");
+        let mut vrs: Vec<u32> = m.variables().iter().map(|v| v.vr).collect();
+        vrs.extend([0, 3, 99, 100, 199, 250, 399, 400, u32::MAX]);
+        let outs = outputs(&m);
+        let snapshot = |m: &CascadedNetworkFmu| -> Vec<Option<u64>> {
+            vrs.iter()
+                .map(|&v| m.table_get_real(v).map(f64::to_bits))
+                .collect()
+        };
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            1e-12,
+            2.0,
+            1e9,
+            -1e9,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            5e-324,
+        ];
+        let mut taken = 0;
+        for &vr in &vrs {
+            let expected_out = outs.contains(&vr).then(|| m.table_get_real(vr)).flatten();
+            assert_eq!(
+                m.table_get_real_output(vr).map(f64::to_bits),
+                expected_out.map(f64::to_bits),
+                "vr {vr}"
+            );
+            for &v in &values {
+                let (mut a, mut b) = (m.clone(), m.clone());
+                let ok = a.table_try_set_real(vr, v);
+                let r = b.table_set_real(vr, v);
+                assert_eq!(ok, matches!(r, Some(Ok(()))), "vr {vr} = {v}: {r:?}");
+                assert_eq!(snapshot(&a), snapshot(&b), "vr {vr} = {v}");
+                assert_eq!(a.stale, b.stale, "vr {vr} = {v}");
+                if !ok {
+                    assert_eq!(snapshot(&a), snapshot(&m), "vr {vr} = {v} refused");
+                }
+                taken += ok as usize;
+            }
+        }
+        assert!(taken > 100, "{taken} values taken");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -83,6 +83,24 @@ enum LoadFault {
 }
 
 impl CascadedNetworkFmu {
+    /// A Real that is not an output, from the whole table (out of line).
+    #[cold]
+    #[inline(never)]
+    fn get_not_output(&self, vr: u32) -> Result<f64, String> {
+        self.table_get_real(vr).ok_or_else(|| no_real(vr))
+    }
+
+    /// Why the table refuses `vr = value` (`table_set_real`'s message; out of line).
+    #[cold]
+    #[inline(never)]
+    fn set_refusal(&mut self, vr: u32, value: f64) -> String {
+        match self.table_set_real(vr, value) {
+            Some(Err(e)) => e,
+            None => not_settable_real(vr),
+            Some(Ok(())) => format!("Real {vr} = {value} refused"),
+        }
+    }
+
     /// The circuit the per-DG parameters describe, each DG driven as `source_k` says (a
     /// double loop as `sim::Plant::new` makes it: `Inverter::new(LcFilter::of(branch), gains,
     /// T_s)`).
@@ -440,8 +458,13 @@ impl Fmi2Model for CascadedNetworkFmu {
         if !solved {
             return fmi_export::model::reals_one_by_one(self, vrs, out, log);
         }
-        for (k, (vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
-            *slot = self.table_get_real(*vr).ok_or_else(|| (k, no_real(*vr)))?;
+        // The outputs' dispatch first: the outputs are what a master reads while stepping,
+        // and a dispatch over them alone loads only their vectors before the loop.
+        for (k, (&vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
+            *slot = match self.table_get_real_output(vr) {
+                Some(v) => v,
+                None => self.get_not_output(vr).map_err(|e| (k, e))?,
+            };
         }
         Ok(())
     }
@@ -456,17 +479,14 @@ impl Fmi2Model for CascadedNetworkFmu {
     ) -> Result<(), (usize, String)> {
         let mut r = Ok(());
         let mut any = false;
-        for (k, (vr, value)) in vrs.iter().zip(values).enumerate() {
-            match self.table_set_real(*vr, *value) {
-                Some(Ok(())) => any = true,
-                Some(Err(e)) => {
-                    r = Err((k, e));
-                    break;
-                }
-                None => {
-                    r = Err((k, not_settable_real(*vr)));
-                    break;
-                }
+        for (k, (&vr, &value)) in vrs.iter().zip(values).enumerate() {
+            // The table's setter without its message; a refusal (nothing changed by it) asks
+            // the setter again for it.
+            if self.table_try_set_real(vr, value) {
+                any = true;
+            } else {
+                r = Err((k, self.set_refusal(vr, value)));
+                break;
             }
         }
         self.stale |= any;

@@ -155,6 +155,26 @@ fn curves_of(flat: &(Vec<f64>, Vec<f64>, Vec<f64>)) -> Result<Curves<'_, f64>, S
 }
 
 impl DgControllerFmu {
+    /// Why the table has no Real at `vr` (`get_real`'s message; out of line).
+    #[cold]
+    #[inline(never)]
+    fn unknown(&mut self, vr: u32, log: &Logger) -> String {
+        match <Self as Fmi2Model>::get_real(self, vr, log) {
+            Err(e) => e,
+            Ok(_) => format!("Real {vr} refused"),
+        }
+    }
+
+    /// Why the table refuses `vr = v` (`set_real`'s message; out of line).
+    #[cold]
+    #[inline(never)]
+    fn refusal(&mut self, vr: u32, v: f64, log: &Logger) -> String {
+        match <Self as Fmi2Model>::set_real(self, vr, v, log) {
+            Err(e) => e,
+            Ok(()) => format!("Real {vr} = {v} refused"),
+        }
+    }
+
     fn law_params(&self) -> Result<Params<f64>, String> {
         let s = &self.settings;
         let n = self.table.n();
@@ -279,6 +299,8 @@ impl Fmi2Model for DgControllerFmu {
     // `get_real` is the variable table's dispatch (`table_accessors!` below): the Real rows
     // answered, anything else refused, nothing changed.
     const REFUSES_UNKNOWN_REALS: bool = true;
+    // One fmi2SetReal through `set_reals` below: the table's setter without its message.
+    const BATCHED_REALS: bool = true;
 
     fn expected_guid(resource_dir: Option<&Path>) -> Result<Cow<'static, str>, String> {
         let (_, d) = fmu_common::read_defaults::<ControllerDefaults>(resource_dir)?;
@@ -348,6 +370,41 @@ impl Fmi2Model for DgControllerFmu {
     }
 
     fmu_common::table_accessors!();
+
+    // The table's getter for each value; a refusal (an unknown value reference) asks
+    // `get_real` for its message.
+    #[inline(always)]
+    fn get_reals(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [f64],
+        log: &Logger,
+    ) -> Result<(), (usize, String)> {
+        for (k, (&vr, slot)) in vrs.iter().zip(out.iter_mut()).enumerate() {
+            match self.table_get_real(vr) {
+                Some(v) => *slot = v,
+                None => return Err((k, self.unknown(vr, log))),
+            }
+        }
+        Ok(())
+    }
+
+    // The table's setter for each value, without building a result per value; a refusal
+    // (nothing changed by it) asks the setter again for its message.
+    #[inline(always)]
+    fn set_reals(
+        &mut self,
+        vrs: &[u32],
+        values: &[f64],
+        log: &Logger,
+    ) -> Result<(), (usize, String)> {
+        for (k, (&vr, &v)) in vrs.iter().zip(values).enumerate() {
+            if !self.table_try_set_real(vr, v) {
+                return Err((k, self.refusal(vr, v, log)));
+            }
+        }
+        Ok(())
+    }
 
     fn do_step(&mut self, _t: f64, h: f64, log: &Logger) -> StepOutcome {
         let need = self.law.is_none_or(|l| l.dt_s() != h);

@@ -156,16 +156,19 @@ macro_rules! __table_write {
     };
 }
 
-/// The nine accessors `table_{get,set,store}_{real,integer,string}`, each one
+/// The nine accessors `table_{get,set,store}_{real,integer,string}` and
+/// `table_try_set_real`, each one
 /// [`__table_dispatch!`](crate::__table_dispatch) over the rows `{ [section] { (row) … } … }`.
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __table_methods {
     ($vr:ident, $sections:tt) => {
         $crate::__table_method!(get Real table_get_real -> f64, $vr, $sections);
+        $crate::__table_method!(peek Real table_get_real_output -> f64, $vr, $sections);
         $crate::__table_method!(get Integer table_get_integer -> i32, $vr, $sections);
         $crate::__table_method!(get String table_get_string -> &str, $vr, $sections);
         $crate::__table_method!(set Real table_set_real(f64), $vr, $sections);
+        $crate::__table_method!(try Real table_try_set_real(f64), $vr, $sections);
         $crate::__table_method!(set Integer table_set_integer(i32), $vr, $sections);
         $crate::__table_method!(set String table_set_string(&str), $vr, $sections);
         $crate::__table_method!(store Real table_store_real(f64), $vr, $sections);
@@ -187,6 +190,17 @@ macro_rules! __table_method {
             ::core::option::Option::None
         }
     };
+    (peek $W:ident $name:ident -> $R:ty, $vr:ident, $sections:tt) => {
+        #[doc = ::core::concat!("The value of a ", ::core::stringify!($W),
+            " output, if the table has one at `vr` (the getter over the outputs alone: a ",
+            "dispatch that touches only their places).")]
+        #[inline(always)]
+        #[allow(dead_code)]
+        pub(crate) fn $name(&self, vr: u32) -> ::core::option::Option<$R> {
+            $crate::__table_dispatch!(peek $W, self, vr, [], $vr, $sections);
+            ::core::option::Option::None
+        }
+    };
     (set $W:ident $name:ident($V:ty), $vr:ident, $sections:tt) => {
         #[doc = ::core::concat!("Sets a settable ", ::core::stringify!($W),
             " variable: the row's check, the store, the row's hook. `None`: no settable ",
@@ -196,6 +210,18 @@ macro_rules! __table_method {
             -> ::core::option::Option<::core::result::Result<(), ::std::string::String>> {
             $crate::__table_dispatch!(set $W, self, vr, [value], $vr, $sections);
             ::core::option::Option::None
+        }
+    };
+    (try $W:ident $name:ident($V:ty), $vr:ident, $sections:tt) => {
+        #[doc = ::core::concat!("The setter's success without its message: `true` if a ",
+            "settable ", ::core::stringify!($W), " variable at `vr` took `value` (the row's ",
+            "check passed, the store and the hook done, as the setter would), `false` with ",
+            "nothing changed if the setter would refuse it (the checks come before the store).")]
+        #[inline(always)]
+        #[allow(dead_code)]
+        pub(crate) fn $name(&mut self, vr: u32, value: $V) -> bool {
+            $crate::__table_dispatch!(try $W, self, vr, [value], $vr, $sections);
+            false
         }
     };
     (store $W:ident $name:ident($V:ty), $vr:ident, $sections:tt) => {
@@ -266,6 +292,9 @@ macro_rules! __table_do {
     (get $T:ident, $s:ident, { $($place:tt)* }, [$($conv:tt)*], [], $range:tt, $check:tt, $then:tt) => {
         return ::core::option::Option::Some($crate::__table_read!($T, $s.$($place)* $($conv)*));
     };
+    (peek $T:ident, $s:ident, $place:tt, $conv:tt, [], $range:tt, $check:tt, $then:tt) => {
+        $crate::__table_do!(get $T, $s, $place, $conv, [], $range, $check, $then);
+    };
     (set $T:ident, $s:ident, { $($place:tt)* }, $conv:tt, [$val:ident], [$($range:expr)?],
         [$($check:ident)?], [$($then:ident)?]) => {
         $(
@@ -282,6 +311,22 @@ macro_rules! __table_do {
         $( $s.$then(); )?
         return ::core::option::Option::Some(::core::result::Result::Ok(()));
     };
+    (try $T:ident, $s:ident, { $($place:tt)* }, $conv:tt, [$val:ident], [$($range:expr)?],
+        [$($check:ident)?], [$($then:ident)?]) => {
+        $(
+            if !$crate::Range::contains(&$range, $val) {
+                return false;
+            }
+        )?
+        $(
+            if $s.$check($val).is_err() {
+                return false;
+            }
+        )?
+        $crate::__table_write!($T, $s.$($place)*, $val);
+        $( $s.$then(); )?
+        return true;
+    };
     (store $T:ident, $s:ident, { $($place:tt)* }, $conv:tt, [$val:ident], $range:tt, $check:tt,
         $then:tt) => {
         $crate::__table_write!($T, $s.$($place)*, $val);
@@ -296,6 +341,12 @@ macro_rules! __table_allows {
     (get, $caus:ident) => {
         true
     };
+    (peek, output) => {
+        true
+    };
+    (peek, $caus:ident) => {
+        false
+    };
     ($op:ident, $caus:ident) => {
         $crate::__table_settable!($caus)
     };
@@ -306,6 +357,8 @@ macro_rules! __table_allows {
 #[macro_export]
 macro_rules! __table_if_allows {
     (get, $caus:ident, { $($code:tt)* }) => { $($code)* };
+    (peek, output, { $($code:tt)* }) => { $($code)* };
+    (peek, $caus:ident, $code:tt) => {};
     ($op:ident, $caus:ident, $code:tt) => { $crate::__table_if_settable!($caus, $code); };
 }
 
