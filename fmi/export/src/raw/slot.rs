@@ -144,8 +144,8 @@ impl<M: Fmi2Model> Slot<M> {
     /// returned and has not freed; for other pointers this is the best that can be done).
     #[inline]
     pub(super) unsafe fn from_component<'a>(c: fmi2Component) -> Option<&'a Slot<M>> {
-        // Two tests (`test` and a branch each), not `non_null_and_aligned`'s rotation, whose
-        // bound takes a 64-bit constant: 4 instructions where that is 6.
+        // Two tests, not `non_null_and_aligned`'s rotation, whose bound takes a 64-bit
+        // constant: 5 instructions where that is 6 (the disassembly).
         if c.is_null() || !c.cast::<Slot<M>>().is_aligned() {
             return None;
         }

@@ -26,6 +26,8 @@ struct FlatRead {
 
 /// What one instance's part of the step does.
 struct FlatNode {
+    /// Its instance's index in the system. The nodes are in that order, but the loop's own
+    /// count in its place made the Case 1 EMT step 64 instructions dearer (7 079 → 7 143).
     node: usize,
     /// Its input functions: (index in `System::inputs`, slot in `real`); each a Real function
     /// into a Real slot (the batch is plain).
@@ -39,8 +41,7 @@ struct FlatNode {
     real: Box<[f64]>,
 }
 
-/// The flattened step (see the module docs); empty until [`FlatStep::build`].
-#[derive(Default)]
+/// The flattened step (see the module docs).
 pub(super) struct FlatStep {
     nodes: Vec<FlatNode>,
     values: Vec<f64>,

@@ -143,10 +143,9 @@ pub struct System {
     read_cache: Vec<ReadCache>,
     inputs_of: Vec<Vec<usize>>,
     batches: Vec<InputBatch>,
-    /// Every batch plain (`InputBatch::plain`), set with the batches by `plan()`.
-    all_plain: bool,
-    /// The Gauss–Seidel step of an all-plain plan, flattened (empty otherwise).
-    flat: flat::FlatStep,
+    /// The Gauss–Seidel step flattened, when every batch is plain (`InputBatch::plain`); made
+    /// with the batches by `plan()`.
+    flat: Option<flat::FlatStep>,
     recorder: Recorder,
 }
 
@@ -186,8 +185,7 @@ impl System {
             read_cache: Vec::new(),
             inputs_of: Vec::new(),
             batches: Vec::new(),
-            all_plain: false,
-            flat: flat::FlatStep::default(),
+            flat: None,
             recorder: Recorder::default(),
         }
     }

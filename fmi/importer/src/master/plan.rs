@@ -164,12 +164,11 @@ impl System {
             b.boolean = vec![false; b.bool_vrs.len()];
             self.batches.push(b);
         }
-        self.all_plain = self.batches.iter().all(|b| b.plain);
-        self.flat = if self.all_plain {
-            FlatStep::build(&self.batches, &self.transfers, &self.read_cache)
-        } else {
-            FlatStep::default()
-        };
+        self.flat = self
+            .batches
+            .iter()
+            .all(|b| b.plain)
+            .then(|| FlatStep::build(&self.batches, &self.transfers, &self.read_cache));
         self.recorder = Recorder::new(&self.recorded, self.recorder.every());
     }
 }

@@ -233,11 +233,10 @@ impl System {
         let n = self.nodes.len();
         let gauss_seidel = self.algorithm == Algorithm::GaussSeidel;
         let mut stop = None;
-        if gauss_seidel && self.all_plain {
+        if let (true, Some(flat)) = (gauss_seidel, &mut self.flat) {
             // The flat step does not use the read caches: it worked out their freshness
             // once (`flat`), from a step's start, where every cache is stale.
-            stop = self
-                .flat
+            stop = flat
                 .step(&self.nodes, &mut self.inputs, t, h)
                 .map_err(|(k, what, e)| self.fmi(k, what, *e))?;
         } else {

@@ -156,8 +156,8 @@ macro_rules! __table_write {
     };
 }
 
-/// The nine accessors `table_{get,set,store}_{real,integer,string}` and
-/// `table_try_set_real`, each one
+/// The nine accessors `table_{get,set,store}_{real,integer,string}`, and for the Real fast
+/// paths `table_get_real_output` and `table_try_set_real`, each one
 /// [`__table_dispatch!`](crate::__table_dispatch) over the rows `{ [section] { (row) … } … }`.
 #[doc(hidden)]
 #[macro_export]
